@@ -82,7 +82,7 @@ def summarise(name, points, a):
     }
 
 
-def plot(results, a, path):
+def plot(results, a, path, title=None):
     import matplotlib
 
     matplotlib.use("Agg")
@@ -102,7 +102,7 @@ def plot(results, a, path):
     ax.loglog(grid, spread / np.sqrt(grid), "k:", lw=1, label=r"$\sqrt{a(1-a)/N}$ ($N^{-1/2}$)")
     ax.set_xlabel("oracle calls N")
     ax.set_ylabel("RMSE of a")
-    ax.set_title(f"Amplitude estimation, one-qubit A, a = {a}")
+    ax.set_title(title or f"Amplitude estimation, one-qubit A, a = {a}")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()

@@ -2,9 +2,11 @@
 
     python benchmarks/runtime_room2d.py [--scene scenes/room2d.yaml] [--circuit] [--json FILE]
 
-Compiles once (compact profile), then runs `qrmc run` (2 workers) per configuration, each from scratch,
-and reports wall time, oracle calls and the RMSE of the estimated pixel values against the exact
-quantum values (Aer statevector, same run) and against the exponential classical reference.
+Compiles once (compact profile), then runs `qrmc run` (2 workers) per configuration, each into a new
+results folder, and reports wall time, oracle calls and the RMSE of the estimated pixel values against
+the exact quantum values (Aer statevector, same run) and against the exponential classical reference.
+With --circuit also circuit mode on the whole map, and on the largest oracle circuit mode with kept
+states against every Q^k A simulated from |0...0> (same seeds: the records must be identical).
 """
 
 from __future__ import annotations
@@ -31,12 +33,39 @@ EXACT_CONFIGS = [
     ("exact", "iqae", 0.02, None), ("exact", "iqae", 0.005, None), ("exact", "iqae", 0.001, None),
     ("exact", "mlae", None, 2000), ("exact", "fae", 0.005, None), ("exact", "mc", None, 2000),
 ]
-CIRCUIT_CONFIGS = [("circuit", "iqae", 0.02, None)]
+CIRCUIT_CONFIGS = [("circuit", "iqae", 0.01, None)]
 
 
 def rmse(a, b):
     m = np.isfinite(a) & np.isfinite(b)
     return float(np.sqrt(np.mean((a[m] - b[m]) ** 2)))
+
+
+def scratch_comparison(folder, pixels: int = 2, epsilon: float = 0.01) -> dict:
+    """IQAE on the largest oracle, `pixels` seeds, circuit mode with and without kept states."""
+    from qrmc.estimators import Budget, make_estimator
+    from qrmc.runner.oracles import load_oracle, read_oracles
+    from qrmc.runner.samplers import CircuitSampler, GroverCircuits
+    from qrmc.runner.simulators import AerSimulatorBackend
+
+    _, entries = read_oracles(folder)
+    entry = max(entries, key=lambda e: (e.num_qubits, e.file))
+    sim = AerSimulatorBackend()
+    oracle = sim.prepare(load_oracle(entry))
+    out = {"file": entry.file, "num_qubits": entry.num_qubits, "pixels": pixels, "epsilon": epsilon}
+    records = {}
+    for reuse in (True, False):
+        circuits = GroverCircuits(sim, oracle, entry.objective, reuse_states=reuse)
+        t0 = time.perf_counter()
+        records[reuse] = [make_estimator("iqae").estimate(
+            CircuitSampler(circuits, np.random.SeedSequence(0, spawn_key=(i,))), Budget(epsilon=epsilon)).records
+            for i in range(pixels)]
+        name = "kept_states" if reuse else "from_scratch"
+        out[name] = {"seconds": round(time.perf_counter() - t0, 1), "grover_iterations": circuits.iterations}
+        print(name, json.dumps(out[name]), flush=True)
+    out["identical_records"] = records[True] == records[False]
+    out["speedup"] = round(out["from_scratch"]["seconds"] / out["kept_states"]["seconds"], 1)
+    return out
 
 
 def main() -> None:
@@ -64,8 +93,10 @@ def main() -> None:
                          "oracle_calls": int(sum(r["oracle_calls"] for r in res.records)),
                          "rmse_vs_exact_quantum": rmse(value, exact), "rmse_vs_reference": rmse(value, reference)})
             print(json.dumps(rows[-1]), flush=True)
+        scratch = scratch_comparison(qasm) if args.circuit else None
     doc = {"date": time.strftime("%Y-%m-%d"), "machine": f"{platform.machine()}, {os.cpu_count()} cores",
-           "scene": args.scene, "compile_seconds": round(compile_s, 1), "workers": args.workers, "rows": rows}
+           "scene": args.scene, "compile_seconds": round(compile_s, 1), "workers": args.workers, "rows": rows,
+           "circuit_kept_states_vs_from_scratch": scratch}
     if args.json:
         with open(args.json, "w") as fh:
             json.dump(doc, fh, indent=2)

@@ -127,14 +127,17 @@ def stats_cmd(folder, as_json):
 @click.option("--seed", type=int, default=0, show_default=True, help="Master seed; every pixel gets its own stream.")
 @click.option("--noise", type=click.Path(dir_okay=False, exists=True), default=None,
               help="Aer noise model (JSON of NoiseModel.to_dict()); needs --mode circuit.")
+@click.option("--from-scratch", is_flag=True,
+              help="Circuit mode: run every Q^k A from |0...0> instead of continuing from the kept "
+                   "statevector of a smaller k (same distribution, many times slower).")
 @click.option("--workers", type=int, default=1, show_default=True, help="Processes, one oracle each.")
 @click.option("-o", "--out", "out_dir", type=click.Path(file_okay=False), default=None,
               help="Results folder (default FOLDER/run/).")
 @click.option("--fresh", is_flag=True, help="Discard earlier results in the results folder.")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
-def run_cmd(folder, mode, estimator, epsilon, max_oracle_calls, confidence, seed, noise, workers, out_dir,
-            fresh, as_json, quiet):
+def run_cmd(folder, mode, estimator, epsilon, max_oracle_calls, confidence, seed, noise, from_scratch, workers,
+            out_dir, fresh, as_json, quiet):
     """Simulate every oracle in FOLDER (a `qrmc compile` output) and estimate every pixel.
 
     Writes results.jsonl (one line per pixel and channel, appended as each finishes: a rerun resumes),
@@ -143,6 +146,7 @@ def run_cmd(folder, mode, estimator, epsilon, max_oracle_calls, confidence, seed
     \b
     Example:
       qrmc run qasm_out/room2d --estimator iqae --epsilon 0.005 --workers 2
+      qrmc run qasm_out/room2d --mode circuit --epsilon 0.01 --workers 2
     """
     from .progress import TqdmProgress
     from .runner import RunSettings, run_folder
@@ -150,7 +154,7 @@ def run_cmd(folder, mode, estimator, epsilon, max_oracle_calls, confidence, seed
     if epsilon is None and max_oracle_calls is None:
         epsilon = 0.01
     settings = RunSettings(mode=mode, estimator=estimator, epsilon=epsilon, max_oracle_calls=max_oracle_calls,
-                           confidence=confidence, seed=seed, noise=noise)
+                           confidence=confidence, seed=seed, noise=noise, reuse_states=not from_scratch)
     bar = TqdmProgress("estimating", enabled=not quiet and not as_json)
     try:
         summary = run_folder(folder, settings, out_dir, workers=workers, fresh=fresh, progress=bar)

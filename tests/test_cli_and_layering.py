@@ -41,6 +41,15 @@ def test_stats_on_a_folder_without_manifest_is_a_clear_error(tmp_path):
     assert "manifest.json" in result.output
 
 
+def test_from_scratch_needs_circuit_mode(tmp_path):
+    out = tmp_path / "t"
+    runner = CliRunner()
+    assert runner.invoke(cli, ["compile", scene_path("tiny2d"), "-o", str(out), "--quiet"]).exit_code == 0
+    result = runner.invoke(cli, ["run", str(out), "--from-scratch", "--quiet"])
+    assert result.exit_code == 2 and "--from-scratch" in result.output and "--mode circuit" in result.output
+    assert not (out / "run" / "results.jsonl").exists()
+
+
 def _imports(path):
     tree = ast.parse(open(path).read())
     for node in ast.walk(tree):

@@ -14,7 +14,7 @@ from qrmc.errors import InputError
 from qrmc.runner import RunSettings, run_folder
 from qrmc.runner.grover import grover_power
 from qrmc.runner.oracles import load_oracle, read_oracles
-from qrmc.runner.samplers import CircuitSampler
+from qrmc.runner.samplers import CircuitSampler, GroverCircuits
 from qrmc.runner.simulators import AerSimulatorBackend
 
 
@@ -41,13 +41,53 @@ def test_circuit_sampler_matches_the_exact_grover_law(tiny_dir):
             entry, oracle = e, qc
             break
     theta = math.asin(math.sqrt(a))
-    sampler = CircuitSampler(sim, oracle, entry.objective, np.random.SeedSequence(1))
+    sampler = CircuitSampler(GroverCircuits(sim, oracle, entry.objective), np.random.SeedSequence(1))
     shots = 4000
-    for k in range(4):
+    for k in (0, 2, 1, 3, 3, 6):  # out of order and repeated: every path through the state cache
         p = math.sin((2 * k + 1) * theta) ** 2
         ones = sampler.sample(k, shots)
         sigma = math.sqrt(shots * p * (1 - p)) + 1
         assert abs(ones - shots * p) < 5 * sigma, (k, ones, shots * p)
+
+
+def _sampled_oracle(tiny_dir, low=0.02, high=0.5):
+    _, entries = read_oracles(tiny_dir)
+    sim = AerSimulatorBackend()
+    for e in entries:
+        qc = sim.prepare(load_oracle(e))
+        if low < sim.probability(qc, e.objective) < high and qc.num_qubits > 4:
+            return sim, qc, e.objective
+    raise AssertionError("no oracle in range")
+
+
+def test_kept_states_equal_the_circuits_run_from_zero(tiny_dir):
+    from qiskit.quantum_info import Statevector
+    sim, oracle, objective = _sampled_oracle(tiny_dir)
+    kept = GroverCircuits(sim, oracle, objective, reuse_states=True)
+    fresh = GroverCircuits(sim, oracle, objective, reuse_states=False)
+    order = (0, 3, 1, 5, 5, 2, 8)
+    for i, k in enumerate(order):
+        assert kept.ones(k, 500, seed=i) == fresh.ones(k, 500, seed=i), k  # same state, same seed
+    for k in (3, 5, 8):
+        direct = Statevector(grover_power(oracle, objective, k).remove_final_measurements(inplace=False))
+        assert np.allclose(kept._states[k], direct.data, atol=1e-10), k
+    # kept: 3 from 0, then 2 (3 -> 5), 0, 0, 2 (0 -> 2), 3 (5 -> 8); from scratch: the sum of all k
+    assert kept.iterations == 3 + 2 + 2 + 3 and fresh.iterations == sum(order)
+
+
+def test_state_cache_is_bounded_and_noise_turns_reuse_off(tiny_dir):
+    sim, oracle, objective = _sampled_oracle(tiny_dir)
+    small = GroverCircuits(sim, oracle, objective, max_state_bytes=2 * 16 * 2**oracle.num_qubits)
+    for k in (1, 2, 3, 4):
+        small.ones(k, 10, seed=k)
+    assert sorted(small._states) == [3, 4]
+    small.ones(2, 10, seed=9)  # evicted: recomputed from A
+    assert small.iterations == 1 + 1 + 1 + 1 + 2
+    from qiskit_aer.noise import NoiseModel, depolarizing_error
+    noise = NoiseModel()
+    noise.add_all_qubit_quantum_error(depolarizing_error(0.01, 1), ["u", "h"])
+    noisy = GroverCircuits(AerSimulatorBackend(noise_model=noise), oracle, objective)
+    assert not noisy.reuse_states
 
 
 def test_grover_power_zero_is_the_oracle():

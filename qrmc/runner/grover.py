@@ -9,7 +9,7 @@ from __future__ import annotations
 from qiskit import QuantumCircuit
 from qiskit.circuit.library import MCPhaseGate
 
-__all__ = ["grover_operator", "grover_power"]
+__all__ = ["grover_operator", "grover_power", "repeat"]
 
 
 def _reflect_zero(n: int) -> QuantumCircuit:
@@ -33,13 +33,16 @@ def grover_operator(a: QuantumCircuit, objective: int) -> QuantumCircuit:
     return q
 
 
+def repeat(qc: QuantumCircuit, times: int) -> QuantumCircuit:
+    """qc applied `times` times in a row, flattened (times = 0: the identity on qc's qubits)."""
+    out = QuantumCircuit(*qc.qregs) if qc.qregs else QuantumCircuit(qc.num_qubits)
+    for _ in range(times):
+        out.compose(qc, inplace=True)
+    return out
+
+
 def grover_power(a: QuantumCircuit, objective: int, k: int) -> QuantumCircuit:
     """Q^k A, flattened (no nested gates), for simulators and for emission as QASM."""
     if k < 0:
         raise ValueError("the Grover power k must be >= 0")
-    out = a.copy()
-    if k:
-        q = grover_operator(a, objective)
-        for _ in range(k):
-            out.compose(q, inplace=True)
-    return out
+    return a.compose(repeat(grover_operator(a, objective), k)) if k else a.copy()

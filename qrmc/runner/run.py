@@ -14,7 +14,7 @@ from ..estimators import Budget, make_estimator
 from ..files import write_json_atomic
 from .oracles import OracleEntry, load_oracle, read_oracles
 from .results import ResultLog, assemble_lightmap
-from .samplers import MODES, CircuitSampler, ExactSampler
+from .samplers import MODES, CircuitSampler, ExactSampler, GroverCircuits
 
 __all__ = ["RunSettings", "run_folder", "estimate_group", "RunSummary"]
 
@@ -28,6 +28,7 @@ class RunSettings:
     confidence: float = 0.95
     seed: int = 0
     noise: str | None = None  # path of an Aer noise model (JSON of NoiseModel.to_dict())
+    reuse_states: bool = True  # circuit mode, noiseless: continue Q^k A from the kept Q^j A state
 
     def to_dict(self) -> dict:
         return dict(self.__dict__)
@@ -74,6 +75,9 @@ def estimate_group(group: list[OracleEntry], settings: RunSettings) -> list[dict
     setup = time.perf_counter() - t0
     budget = Budget(epsilon=settings.epsilon, max_oracle_calls=settings.max_oracle_calls,
                     confidence=settings.confidence)
+    circuits = None
+    if settings.mode == "circuit":
+        circuits = GroverCircuits(sim, oracle, objective, reuse_states=settings.reuse_states)
     out = []
     for entry in group:
         t1 = time.perf_counter()
@@ -81,7 +85,7 @@ def estimate_group(group: list[OracleEntry], settings: RunSettings) -> list[dict
         if settings.mode == "exact":
             sampler = ExactSampler(exact_a, stream)
         else:
-            sampler = CircuitSampler(sim, oracle, objective, stream)
+            sampler = CircuitSampler(circuits, stream)
         est = make_estimator(settings.estimator).estimate(sampler, budget)
         scale = entry.value_scale
         out.append({
@@ -101,6 +105,8 @@ def run_folder(folder, settings: RunSettings, out_dir=None, *, workers: int = 1,
         raise InputError(f"unknown mode '{settings.mode}'; expected one of {', '.join(MODES)}", field="--mode")
     if settings.noise and settings.mode != "circuit":
         raise InputError("a noise model needs --mode circuit", field="--noise")
+    if not settings.reuse_states and settings.mode != "circuit":
+        raise InputError("running circuits from scratch needs --mode circuit", field="--from-scratch")
     if settings.noise:
         _load_noise(settings.noise)
     make_estimator(settings.estimator)  # unknown names fail before any work

@@ -14,14 +14,16 @@ __all__ = ["Simulator", "AerSimulatorBackend", "aer_ready"]
 
 
 class Simulator:
-    """probability(): exact Pr(objective = 1); ones(): measured ones in `shots` runs."""
+    """probability(): exact Pr(objective = 1); run(): measured ones in `shots` runs, optionally
+    from a given statevector and returning the final one."""
 
     name = "abstract"
 
     def probability(self, qc: QuantumCircuit, objective: int) -> float:  # pragma: no cover
         raise NotImplementedError
 
-    def ones(self, qc: QuantumCircuit, objective: int, shots: int, seed: int) -> int:  # pragma: no cover
+    def run(self, qc: QuantumCircuit, objective: int, shots: int, seed: int, *, initial=None,
+            keep_state: bool = False):  # pragma: no cover
         raise NotImplementedError
 
 
@@ -87,12 +89,27 @@ class AerSimulatorBackend(Simulator):
         probs = np.asarray(self.backend.run(run).result().data()["probabilities"], float)
         return float(min(1.0, max(0.0, probs[1])))
 
-    def ones(self, qc: QuantumCircuit, objective: int, shots: int, seed: int) -> int:
-        run = QuantumCircuit(*qc.qregs, global_phase=qc.global_phase)
-        run.compose(qc, inplace=True)
+    def run(self, qc: QuantumCircuit, objective: int, shots: int, seed: int, *, initial=None,
+            keep_state: bool = False):
+        """Ones measured on `objective` in `shots` runs of qc, started from |0...0> or from the
+        statevector `initial`; with keep_state also the statevector before measurement."""
         from qiskit import ClassicalRegister
+        run = QuantumCircuit(*qc.qregs, global_phase=qc.global_phase)
+        if initial is not None:
+            from qiskit_aer.library import SetStatevector
+            run.append(SetStatevector(initial), run.qubits)
+        run.compose(qc, inplace=True)
+        if keep_state:
+            run.save_statevector()
         creg = ClassicalRegister(1, "m")
         run.add_register(creg)
         run.measure(run.qubits[objective], creg[0])
-        counts = self.backend.run(run, shots=shots, seed_simulator=seed).result().get_counts()
-        return int(counts.get("1", 0))
+        result = self.backend.run(run, shots=shots, seed_simulator=seed).result()
+        ones = int(result.get_counts().get("1", 0))
+        if not keep_state:
+            return ones, None
+        state = np.asarray(result.data(0)["statevector"], dtype=complex)
+        return ones, state / np.linalg.norm(state)  # rounding drift would fail Aer's norm check
+
+    def ones(self, qc: QuantumCircuit, objective: int, shots: int, seed: int) -> int:
+        return self.run(qc, objective, shots, seed)[0]
