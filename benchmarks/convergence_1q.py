@@ -32,13 +32,11 @@ NAMES = ["fae", "iqae", "mlae", "mc"]
 QUANTUM = {"fae", "iqae", "mlae"}
 
 
-def run_point(task):
-    name, a, budget, seeds = task
-    estimator = make_estimator(name)
+def measure(estimator, make_sampler, a, budget, seeds):
+    """RMSE, bias, coverage, C and the schedule's Cramér–Rao C over `seeds` runs at one budget."""
     errors, calls, covered, bound = [], [], 0, []
     for seed in range(seeds):
-        sampler = ExactSampler(a, np.random.SeedSequence([seed, budget]))
-        est = estimator.estimate(sampler, Budget(max_oracle_calls=budget))
+        est = estimator.estimate(make_sampler(seed), Budget(max_oracle_calls=budget))
         errors.append(est.value - a)
         calls.append(est.oracle_calls)
         covered += est.ci_low <= a <= est.ci_high
@@ -47,7 +45,7 @@ def run_point(task):
     errors = np.array(errors)
     rmse = float(np.sqrt(np.mean(errors ** 2)))
     mean_calls = float(np.mean(calls))
-    return name, {
+    return {
         "max_oracle_calls": budget,
         "mean_calls": mean_calls,
         "rmse": rmse,
@@ -56,6 +54,12 @@ def run_point(task):
         "C": rmse * mean_calls / math.sqrt(a * (1 - a)),
         "C_cramer_rao": float(np.mean(bound)),
     }
+
+
+def run_point(task):
+    name, a, budget, seeds = task
+    return name, measure(make_estimator(name), lambda seed: ExactSampler(a, np.random.SeedSequence([seed, budget])),
+                         a, budget, seeds)
 
 
 def fit_slope(points, min_calls=0.0):

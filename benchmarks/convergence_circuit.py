@@ -28,30 +28,18 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from convergence_1q import NAMES, plot, summarise  # noqa: E402
+from convergence_1q import NAMES, measure, plot, summarise  # noqa: E402
 from qrmc.compiler import compile_scene  # noqa: E402
-from qrmc.estimators import Budget, make_estimator  # noqa: E402
+from qrmc.estimators import make_estimator  # noqa: E402
 from qrmc.runner.oracles import load_oracle, read_oracles  # noqa: E402
 from qrmc.runner.samplers import CircuitSampler, GroverCircuits  # noqa: E402
 from qrmc.runner.simulators import AerSimulatorBackend  # noqa: E402
 
 
 def run_point(circuits, name, a, budget, seeds):
-    estimator = make_estimator(name)
-    errors, calls, covered, bound = [], [], 0, []
-    for seed in range(seeds):
-        stream = np.random.SeedSequence([seed, budget, NAMES.index(name)])
-        est = estimator.estimate(CircuitSampler(circuits, stream), Budget(max_oracle_calls=budget))
-        errors.append(est.value - a)
-        calls.append(est.oracle_calls)
-        covered += est.ci_low <= a <= est.ci_high
-        bound.append(est.oracle_calls / math.sqrt(sum(m * (2 * k + 1) ** 2 for k, m, _ in est.records)))
-    errors = np.array(errors)
-    rmse = float(np.sqrt(np.mean(errors ** 2)))
-    mean_calls = float(np.mean(calls))
-    return {"max_oracle_calls": budget, "mean_calls": mean_calls, "rmse": rmse, "bias": float(np.mean(errors)),
-            "coverage": covered / seeds, "C": rmse * mean_calls / math.sqrt(a * (1 - a)),
-            "C_cramer_rao": float(np.mean(bound))}
+    def sampler(seed):
+        return CircuitSampler(circuits, np.random.SeedSequence([seed, budget, NAMES.index(name)]))
+    return measure(make_estimator(name), sampler, a, budget, seeds)
 
 
 def main(argv=None):

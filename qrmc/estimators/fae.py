@@ -12,8 +12,11 @@ Changes, for generality and efficiency:
 - stage 1 accepts any branch, not only the first: the paper needs θ small, which
   qiskit meets by rescaling a by 1/16 with an extra qubit; no such qubit exists here,
   and the rescaling alone costs a factor ~4 in error;
-- d is chosen per level among 1..k (paper: fixed when stage 1 ends), so a near 1/2,
-  where 4θ ≈ π spoils small shifts, still gets a useful pair;
+- d is chosen per level among 1..k (paper: fixed when stage 1 ends) as the one that
+  best separates the window's points from their mirror aliases (`pick_shift`), so a
+  near 1/2, where 4dθ ≈ dπ spoils the paper's rule for every d, still gets a useful pair;
+- a level that must be repeated moves to k + 1: the same pair again would keep its
+  likelihood peaks, a wrong one included, where they are;
 - intervals are Clopper–Pearson (stage 1) and likelihood-ratio (stage 2) rather than
   Chernoff: the Chernoff shot counts are what make the paper's constant large;
 - the stage-2 window is the likelihood-ratio region of all circuits, not ±π/3 around
@@ -26,7 +29,7 @@ import math
 
 import numpy as np
 
-from .angles import amplitude_from_angle, branch_of, invert_on_branch
+from .angles import amplitude_from_angle, branch_of, invert_on_branch, prob_one
 from .base import Budget, CircuitLog, Estimate, Estimator, Sampler
 from .intervals import clopper_pearson, two_sided_z
 from .likelihood import likelihood_region
@@ -36,17 +39,32 @@ __all__ = ["pick_shift", "FasterAE", "MAX_ROUNDS"]
 MAX_ROUNDS = 10_000
 
 
-def pick_shift(k: int, t_lo: float, t_hi: float) -> int:
-    """d in 1..k making |sin 4dθ| largest at its worst over the window (smallest d on ties).
+def pick_shift(k: int, t_lo: float, t_hi: float, grid: int = 33) -> int:
+    """d in 1..k that best tells the window's points from their mirror aliases.
 
-    Any d is valid — every circuit carries the same Fisher information per shot — but a
-    shift near ±π/2 is what breaks the mirror ambiguity of a single cosine.
+    One circuit n = 2k+1 cannot tell t from its mirror image about a branch boundary,
+    n·t' = 2c − n·t.  The partner n + 2d separates the pair by |p(t) − p(t')|; d is
+    the one whose worst separation over the window's (point, alias) pairs is largest,
+    aliases closer than a quarter branch aside (later levels resolve those).  The
+    paper's rule, |sin 4dθ| near 1, is this criterion for small windows and fails at
+    θ near π/4, where sin 4dθ ≈ 0 for every small d.  Without a mirror pair in the
+    window that rule decides (smallest d on ties).
     """
+    n = 2 * k + 1
     d = np.arange(1, max(k, 1) + 1)
-    # 4dθ = π·(2d·t): in units of π the shift runs over [2d·t_lo, 2d·t_hi].
-    y_lo, y_hi = 2 * d * t_lo, 2 * d * t_hi
-    worst = np.minimum(np.abs(np.sin(np.pi * y_lo)), np.abs(np.sin(np.pi * y_hi)))
-    worst[np.floor(y_hi) > np.floor(y_lo)] = 0.0  # a multiple of π, where sin = 0, inside
+    t = np.linspace(t_lo, t_hi, grid)
+    alias = np.concatenate([(2 * np.floor(n * t) - n * t) / n, (2 * np.ceil(n * t) - n * t) / n])
+    point = np.concatenate([t, t])
+    keep = (alias >= t_lo) & (alias <= t_hi) & (np.abs(alias - point) >= 0.25 / n)
+    if keep.any():
+        k2 = (n + 2 * d[:, None] - 1) // 2
+        gap = np.abs(prob_one(k2, point[keep]) - prob_one(k2, alias[keep]))
+        worst = gap.min(axis=1)
+    else:
+        # 4dθ = π·(2d·t): in units of π the shift runs over [2d·t_lo, 2d·t_hi].
+        y_lo, y_hi = 2 * d * t_lo, 2 * d * t_hi
+        worst = np.minimum(np.abs(np.sin(np.pi * y_lo)), np.abs(np.sin(np.pi * y_hi)))
+        worst[np.floor(y_hi) > np.floor(y_lo)] = 0.0  # a multiple of π, where sin = 0, inside
     return int(d[np.argmax(worst)])
 
 
@@ -55,7 +73,11 @@ class FasterAE(Estimator):
 
     Every level's interval is held to a strict shared failure probability
     min(alpha, round_alpha): a rare failed level would otherwise drag the estimate by
-    ~1/(2k+1) and dominate the RMSE.  Stage 1 uses Clopper–Pearson intervals.  In
+    ~1/(2k+1) and dominate the RMSE.  The level is far stricter than its nominal
+    meaning because Wilks' χ² law does not hold for a few shots on a multimodal
+    likelihood: at a = 1/2 (every circuit a coin flip) round_alpha = 1e-3 or 1e-6 still
+    lost the truth in about 1 run in 100, with errors of 100-1300 σ/N; 1e-9 did not
+    (200 seeds per point, a in {0.01, 0.19, 0.3, 0.5, 0.9}, N up to 3·10⁴).  Stage 1 uses Clopper–Pearson intervals.  In
     stage 2 the window is the likelihood-ratio region of all circuits so far inside
     the previous window; k doubles once that window spans at most `next_width`
     branches of the next circuit (a pair is unambiguous below 2, a full period; the
@@ -67,7 +89,7 @@ class FasterAE(Estimator):
     name = "fae"
 
     def __init__(self, first_shots: int = 16, second_shots: int = 2, extra: float = 0.5,
-                 round_alpha: float = 1e-3, next_width: float = 1.75):
+                 round_alpha: float = 1e-9, next_width: float = 1.75):
         if first_shots < 1 or second_shots < 1 or extra < 0 or not 0 < round_alpha < 1:
             raise ValueError("need shots >= 1, extra >= 0 and 0 < round_alpha < 1")
         self.first_shots, self.second_shots = int(first_shots), int(second_shots)
@@ -130,6 +152,10 @@ class FasterAE(Estimator):
             doubled = max(1, 2 * k)
             if first_stage or (2 * doubled + 1) * (hi - lo) <= self.next_width:
                 k = doubled
+            else:
+                # Repeating the same pair keeps its likelihood peaks where they are, a wrong
+                # one included; a neighbouring k moves the aliases and lets the data decide.
+                k += 1
         t_hat, ci_lo, ci_hi, _ = self._interval(log, lo, hi, final_drop)
         return log.result(amplitude_from_angle(t_hat), amplitude_from_angle(ci_lo),
                           amplitude_from_angle(ci_hi), self.name)

@@ -142,6 +142,27 @@ def test_find_next_k_keeps_interval_in_one_branch():
     assert find_next_k(5, 0.0, 1.0, 2.0, n_cap=math.inf) == 5  # nothing wider fits
 
 
+def test_pick_shift_separates_mirror_aliases_at_a_half():
+    # t = 1/2 sits mid-branch for every n, so sin 4dθ ≈ 0 for all small d; the mirror
+    # aliases one branch aside are told apart only by a partner with 2πd/n far from 0.
+    k = 64
+    n = 2 * k + 1
+    d = pick_shift(k, 0.5 - 0.8 / n, 0.5 + 0.8 / n)
+    assert 0.2 < d / n < 0.8, d
+
+
+def test_fae_has_no_alias_tail_at_a_half():
+    # Every circuit reads 1 with probability 1/2 here: coin-flip data, the worst case
+    # for aliases.  Before the fix single runs missed by 100-460 σ/N.
+    a, budget, worst, covered = 0.5, 10_000, 0.0, 0
+    for seed in range(200):
+        est = make_estimator("fae").estimate(ExactSampler(a, np.random.SeedSequence([seed, budget])),
+                                             Budget(max_oracle_calls=budget))
+        worst = max(worst, abs(est.value - a) * est.oracle_calls / math.sqrt(a * (1 - a)))
+        covered += est.ci_low <= a <= est.ci_high
+    assert worst < 50 and covered >= 0.9 * 200, (worst, covered)
+
+
 def test_pick_shift_avoids_multiples_of_pi():
     # t near 0.3: 4θ = 2π·0.3·d; d = 1 gives |sin(0.6π)| = 0.95.
     assert pick_shift(4, 0.299, 0.301) == 1
