@@ -40,7 +40,8 @@ class MaximumLikelihoodAE(Estimator):
     C = RMSE·N/sqrt(a(1−a)) is sqrt(m·(ratio+1)/(ratio−1)): √(3m) for the paper's
     ratio 2.  Few shots with ratio 2 let the maximum jump to an alias of the newest
     level (n·Δt ≈ 1); a ratio of 1.2 keeps the previous levels sharp enough to rule
-    aliases out with only 2 shots a level.  The cheap early levels get more shots
+    most aliases out with only 2 shots a level (a run in a few hundred still picks one;
+    docs/estimators.md).  The cheap early levels get more shots
     because an alias chosen there costs an error of order 1/n, which would dominate the
     RMSE (the taper of robust phase estimation, Kimmel, Low & Yoder 2015).  J is the
     largest level whose plan fits the call budget, or the first whose predicted
