@@ -80,7 +80,7 @@ def main(argv=None):
     theta = math.asin(math.sqrt(a))
     law = {k: abs(float(np.sum(np.abs(state.reshape(-1, 2, 2**entry.objective)[:, 1, :]) ** 2))
                   - math.sin((2 * k + 1) * theta) ** 2)
-           for k, state in circuits._states.items()}
+           for k, state in circuits.kept_states().items()}
     report = {
         "command": " ".join([Path(sys.argv[0]).as_posix()] + (argv if argv is not None else sys.argv[1:])),
         "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),

@@ -70,7 +70,7 @@ def test_kept_states_equal_the_circuits_run_from_zero(tiny_dir):
         assert kept.ones(k, 500, seed=i) == fresh.ones(k, 500, seed=i), k  # same state, same seed
     for k in (3, 5, 8):
         direct = Statevector(grover_power(oracle, objective, k).remove_final_measurements(inplace=False))
-        assert np.allclose(kept._states[k], direct.data, atol=1e-10), k
+        assert np.allclose(kept.kept_states()[k], direct.data, atol=1e-10), k
     # kept: 3 from 0, then 2 (3 -> 5), 0, 0, 2 (0 -> 2), 3 (5 -> 8); from scratch: the sum of all k
     assert kept.iterations == 3 + 2 + 2 + 3 and fresh.iterations == sum(order)
 
@@ -80,7 +80,7 @@ def test_state_cache_is_bounded_and_noise_turns_reuse_off(tiny_dir):
     small = GroverCircuits(sim, oracle, objective, max_state_bytes=2 * 16 * 2**oracle.num_qubits)
     for k in (1, 2, 3, 4):
         small.ones(k, 10, seed=k)
-    assert sorted(small._states) == [3, 4]
+    assert sorted(small.kept_states()) == [3, 4]
     small.ones(2, 10, seed=9)  # evicted: recomputed from A
     assert small.iterations == 1 + 1 + 1 + 1 + 2
     from qiskit_aer.noise import NoiseModel, depolarizing_error

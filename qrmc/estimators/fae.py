@@ -57,8 +57,8 @@ def pick_shift(k: int, t_lo: float, t_hi: float, grid: int = 33) -> int:
     point = np.concatenate([t, t])
     keep = (alias >= t_lo) & (alias <= t_hi) & (np.abs(alias - point) >= 0.25 / n)
     if keep.any():
-        k2 = (n + 2 * d[:, None] - 1) // 2
-        gap = np.abs(prob_one(k2, point[keep]) - prob_one(k2, alias[keep]))
+        partner = k + d[:, None]
+        gap = np.abs(prob_one(partner, point[keep]) - prob_one(partner, alias[keep]))
         worst = gap.min(axis=1)
     else:
         # 4dθ = π·(2d·t): in units of π the shift runs over [2d·t_lo, 2d·t_hi].

@@ -39,16 +39,23 @@ class GroverCircuits:
         self._circuits: dict[int, object] = {}
         self.iterations = 0  # Grover iterations simulated, for benchmarks
 
+    def kept_states(self) -> dict[int, np.ndarray]:
+        """The statevectors Q^k A|0...0> kept so far, by k."""
+        return dict(self._states)
+
+    def _from_zero(self, k: int):
+        return self.oracle.compose(repeat(self.q, k))
+
     def ones(self, k: int, shots: int, seed: int) -> int:
         if not self.reuse_states:
             if k not in self._circuits:
-                self._circuits[k] = self.oracle.compose(repeat(self.q, k))
+                self._circuits[k] = self._from_zero(k)
             self.iterations += k
             ones, _ = self.simulator.run(self._circuits[k], self.objective, shots, seed)
             return ones
         start = max((j for j in self._states if j <= k), default=None)
         if start is None:
-            tail, initial, steps = self.oracle.compose(repeat(self.q, k)), None, k
+            tail, initial, steps = self._from_zero(k), None, k
         else:
             tail, initial, steps = repeat(self.q, k - start), self._states[start], k - start
             self._states.move_to_end(start)

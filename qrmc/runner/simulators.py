@@ -110,6 +110,3 @@ class AerSimulatorBackend(Simulator):
             return ones, None
         state = np.asarray(result.data(0)["statevector"], dtype=complex)
         return ones, state / np.linalg.norm(state)  # rounding drift would fail Aer's norm check
-
-    def ones(self, qc: QuantumCircuit, objective: int, shots: int, seed: int) -> int:
-        return self.run(qc, objective, shots, seed)[0]
