@@ -17,14 +17,14 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 
-from qrmc.compiler import compile_scene  # noqa: E402
+from qrmc.compile.compiler import compile_scene  # noqa: E402
 from qrmc.reference import exponential_lightmap  # noqa: E402
-from qrmc.render import error_table  # noqa: E402
-from qrmc.runner.oracles import load_oracle, read_oracles  # noqa: E402
-from qrmc.runner.results import assemble_lightmap  # noqa: E402
-from qrmc.runner.simulators import AerSimulatorBackend  # noqa: E402
-from qrmc.scene.loader import load_scene  # noqa: E402
-from qrmc.walk import build_walk  # noqa: E402
+from qrmc.report.render import error_table  # noqa: E402
+from qrmc.run.oracle_files import load_oracle, read_oracles  # noqa: E402
+from qrmc.run.results import assemble_lightmap  # noqa: E402
+from qrmc.run.simulators import AerSimulatorBackend  # noqa: E402
+from qrmc.compile.scene.loader import load_scene  # noqa: E402
+from qrmc.compile.walk.walk_model import build_walk  # noqa: E402
 
 
 def exact_quantum_map(scene_path: str) -> tuple[np.ndarray, np.ndarray]:

@@ -19,12 +19,12 @@ import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 
-from qrmc.circuit.lower import lower  # noqa: E402
-from qrmc.circuit.oracle import assemble  # noqa: E402
-from qrmc.compiler import compile_scene  # noqa: E402
-from qrmc.emit.profiles import decompose_cx_u  # noqa: E402
-from qrmc.scene.loader import load_scene  # noqa: E402
-from qrmc.walk import build_walk  # noqa: E402
+from qrmc.compile.circuit.lower import lower  # noqa: E402
+from qrmc.compile.circuit.assemble import assemble  # noqa: E402
+from qrmc.compile.compiler import compile_scene  # noqa: E402
+from qrmc.qasm.profiles import decompose_cx_u  # noqa: E402
+from qrmc.compile.scene.loader import load_scene  # noqa: E402
+from qrmc.compile.walk.walk_model import build_walk  # noqa: E402
 
 AUTHORS_CX = 744_685  # the authors' 17-qubit room2d oracle, {cx, u}, Qiskit optimization level 1
 

@@ -26,7 +26,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from qrmc.estimators import Budget, ExactSampler, make_estimator  # noqa: E402
+from qrmc.run.estimators import Budget, ExactSampler, make_estimator  # noqa: E402
 
 NAMES = ["fae", "iqae", "mlae", "mc"]
 QUANTUM = {"fae", "iqae", "mlae"}

@@ -29,11 +29,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from convergence_1q import NAMES, measure, plot, summarise  # noqa: E402
-from qrmc.compiler import compile_scene  # noqa: E402
-from qrmc.estimators import make_estimator  # noqa: E402
-from qrmc.runner.oracles import load_oracle, read_oracles  # noqa: E402
-from qrmc.runner.samplers import CircuitSampler, GroverCircuits  # noqa: E402
-from qrmc.runner.simulators import AerSimulatorBackend  # noqa: E402
+from qrmc.compile.compiler import compile_scene  # noqa: E402
+from qrmc.run.estimators import make_estimator  # noqa: E402
+from qrmc.run.oracle_files import load_oracle, read_oracles  # noqa: E402
+from qrmc.run.samplers import CircuitSampler, GroverCircuits  # noqa: E402
+from qrmc.run.simulators import AerSimulatorBackend  # noqa: E402
 
 
 def run_point(circuits, name, a, budget, seeds):

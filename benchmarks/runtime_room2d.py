@@ -23,11 +23,11 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 
-from qrmc.compiler import compile_scene  # noqa: E402
+from qrmc.compile.compiler import compile_scene  # noqa: E402
 from qrmc.reference import exponential_lightmap  # noqa: E402
-from qrmc.runner import RunSettings, run_folder  # noqa: E402
-from qrmc.scene.loader import load_scene  # noqa: E402
-from qrmc.walk import build_walk  # noqa: E402
+from qrmc.run import RunSettings, run_folder  # noqa: E402
+from qrmc.compile.scene.loader import load_scene  # noqa: E402
+from qrmc.compile.walk.walk_model import build_walk  # noqa: E402
 
 EXACT_CONFIGS = [
     ("exact", "iqae", 0.02, None), ("exact", "iqae", 0.005, None), ("exact", "iqae", 0.001, None),
@@ -43,10 +43,10 @@ def rmse(a, b):
 
 def scratch_comparison(folder, pixels: int = 2, epsilon: float = 0.01) -> dict:
     """IQAE on the largest oracle, `pixels` seeds, circuit mode with and without kept states."""
-    from qrmc.estimators import Budget, make_estimator
-    from qrmc.runner.oracles import load_oracle, read_oracles
-    from qrmc.runner.samplers import CircuitSampler, GroverCircuits
-    from qrmc.runner.simulators import AerSimulatorBackend
+    from qrmc.run.estimators import Budget, make_estimator
+    from qrmc.run.oracle_files import load_oracle, read_oracles
+    from qrmc.run.samplers import CircuitSampler, GroverCircuits
+    from qrmc.run.simulators import AerSimulatorBackend
 
     _, entries = read_oracles(folder)
     entry = max(entries, key=lambda e: (e.num_qubits, e.file))

@@ -15,12 +15,12 @@ __all__ = ["__version__", "QrmcError", "InputError", "RunFailure", "load_scene",
 def __getattr__(name):
     # heavy imports (qiskit) only when asked for
     if name == "load_scene":
-        from .scene.loader import load_scene
+        from qrmc.compile.scene.loader import load_scene
         return load_scene
     if name == "build_walk":
-        from .walk import build_walk
+        from qrmc.compile.walk.walk_model import build_walk
         return build_walk
     if name == "compile_scene":
-        from .compiler import compile_scene
+        from qrmc.compile.compiler import compile_scene
         return compile_scene
     raise AttributeError(name)

@@ -7,7 +7,7 @@ import sys
 
 import click
 
-from . import __version__
+from qrmc import __version__
 from .errors import EXIT_INPUT, QrmcError
 
 __all__ = ["main", "cli"]
@@ -74,7 +74,7 @@ def compile_cmd(scene, out_dir, profile, target, as_json, quiet):
     Example:
       qrmc compile scenes/room2d.yaml -o qasm_out/room2d --profile portable
     """
-    from .compiler import compile_scene
+    from qrmc.compile.compiler import compile_scene
     from .progress import TqdmProgress
 
     bar = TqdmProgress("compiling", enabled=not quiet and not as_json)
@@ -106,7 +106,7 @@ def stats_cmd(folder, as_json):
     Example:
       qrmc stats qasm_out/room2d --json
     """
-    from .readback import folder_stats
+    from qrmc.run.folder_stats import folder_stats
 
     stats = folder_stats(folder)
     if as_json:
@@ -149,7 +149,7 @@ def run_cmd(folder, mode, estimator, epsilon, max_oracle_calls, confidence, seed
       qrmc run qasm_out/room2d --mode circuit --epsilon 0.01 --workers 2
     """
     from .progress import TqdmProgress
-    from .runner import RunSettings, run_folder
+    from .run import RunSettings, run_folder
 
     if epsilon is None and max_oracle_calls is None:
         epsilon = 0.01
@@ -197,7 +197,7 @@ def grover_cmd(folder, powers, out_dir, profile, quiet):
     import os
 
     from .progress import TqdmProgress
-    from .runner.grover_files import write_grover_powers
+    from qrmc.run.grover_files import write_grover_powers
 
     out_dir = out_dir or os.path.join(folder, "grover")
     bar = TqdmProgress("writing", enabled=not quiet)
@@ -223,7 +223,7 @@ def estimate_cmd(folder, counts_path, confidence, out_dir, as_json):
     Example:
       qrmc estimate qasm_out/tiny2d --counts counts.json
     """
-    from .runner.counts import estimate_folder
+    from qrmc.run.counts import estimate_folder
 
     doc = estimate_folder(folder, counts_path, out_dir, confidence)
     if as_json:
@@ -254,9 +254,9 @@ def reference_cmd(scene, method, samples, seed, out_path, as_json):
     import numpy as np
 
     from .reference import reference_lightmap
-    from .render import save_npy
-    from .scene.loader import load_scene
-    from .walk import build_walk
+    from qrmc.report.render import save_npy
+    from qrmc.compile.scene.loader import load_scene
+    from qrmc.compile.walk.walk_model import build_walk
 
     model = build_walk(load_scene(scene))
     kw = {"samples": samples, "seed": seed} if method == "montecarlo" else {}
@@ -294,8 +294,8 @@ def render_cmd(scene, out_dir, mode, estimator, epsilon, seed, workers, fresh, a
       qrmc render scenes/room2d.yaml
     """
     from .progress import TqdmProgress
-    from .render import render_scene
-    from .runner import RunSettings
+    from qrmc.report.render import render_scene
+    from .run import RunSettings
 
     settings = RunSettings(mode=mode, estimator=estimator, epsilon=epsilon, seed=seed)
     bars = [TqdmProgress(d, enabled=not quiet and not as_json) for d in ("compiling", "estimating")]

@@ -51,34 +51,62 @@ def test_from_scratch_needs_circuit_mode(tmp_path):
 
 
 def _imports(path):
+    """Absolute names of the modules a file imports (relative imports resolved)."""
+    rel = os.path.relpath(path, ROOT)[:-3].split(os.sep)
+    package = rel[:-1] if rel[-1] != "__init__" else rel[:-1]
     tree = ast.parse(open(path).read())
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
             yield from (a.name for a in node.names)
         elif isinstance(node, ast.ImportFrom):
-            yield ("." * node.level) + (node.module or "")
+            if node.level:
+                base = package[:len(package) - (node.level - 1)]
+                yield ".".join(base + ([node.module] if node.module else []))
+            else:
+                yield node.module or ""
 
 
-def test_scene_layer_does_not_import_circuits_or_qiskit():
-    code = ("import sys, qrmc.scene.loader, qrmc.walk, qrmc.directions, qrmc.coins; "
-            "bad = [m for m in sys.modules if m.startswith(('qiskit', 'qrmc.circuit', 'qrmc.emit'))]; "
+def _modules_under(sub):
+    folder = os.path.join(PKG, *sub.split("/"))
+    for dirpath, _, names in os.walk(folder):
+        for name in names:
+            if name.endswith(".py"):
+                yield os.path.join(dirpath, name)
+
+
+def test_scene_and_walk_layers_do_not_import_circuits_or_qiskit():
+    code = ("import sys, qrmc.compile.scene.loader, qrmc.compile.walk.walk_model, "
+            "qrmc.compile.walk.directions, qrmc.compile.walk.materials; "
+            "bad = [m for m in sys.modules if m.startswith(('qiskit', 'qrmc.compile.circuit', 'qrmc.qasm', "
+            "'qrmc.run'))]; print(bad); sys.exit(1 if bad else 0)")
+    res = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
+    assert res.returncode == 0, res.stdout + res.stderr
+
+
+def test_the_run_side_loads_without_the_compile_side():
+    code = ("import sys, qrmc.run.runner, qrmc.run.counts, qrmc.run.grover_files, qrmc.run.folder_stats; "
+            "bad = [m for m in sys.modules if m.startswith(('qrmc.compile', 'qrmc.reference', 'yaml'))]; "
             "print(bad); sys.exit(1 if bad else 0)")
     res = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
     assert res.returncode == 0, res.stdout + res.stderr
 
 
 @pytest.mark.parametrize("sub,forbidden", [
-    ("scene", ("..circuit", "..passes", "..emit", "..compiler", "qiskit")),
-    ("circuit", ("..passes", "..emit", "..compiler", "..cli")),
-    ("passes", ("..emit", "..compiler", "..cli")),
-    ("emit", ("..compiler", "..cli", "..passes")),
+    ("compile/scene", ("qrmc.compile.circuit", "qrmc.compile.passes", "qrmc.qasm", "qrmc.compile.compiler",
+                       "qrmc.run", "qiskit")),
+    ("compile/walk", ("qrmc.compile.circuit", "qrmc.compile.passes", "qrmc.qasm", "qrmc.run", "qiskit")),
+    ("compile/circuit", ("qrmc.compile.passes", "qrmc.qasm", "qrmc.compile.compiler", "qrmc.cli", "qrmc.run")),
+    ("compile/passes", ("qrmc.qasm", "qrmc.compile.compiler", "qrmc.cli", "qrmc.run")),
+    ("compile", ("qrmc.run", "qrmc.report", "qrmc.reference", "qrmc.cli")),
+    ("run", ("qrmc.compile", "qrmc.reference", "qrmc.report", "qrmc.cli")),
+    ("qasm", ("qrmc.compile", "qrmc.run", "qrmc.reference", "qrmc.report", "qrmc.cli")),
+    ("files", ("qrmc.compile", "qrmc.run", "qrmc.qasm", "qrmc.reference", "qrmc.report", "qrmc.cli", "qiskit")),
+    ("reference", ("qrmc.run", "qrmc.report", "qrmc.qasm", "qrmc.cli", "qiskit")),
 ])
 def test_one_way_flow(sub, forbidden):
-    folder = os.path.join(PKG, sub)
-    for name in os.listdir(folder):
-        if name.endswith(".py"):
-            for mod in _imports(os.path.join(folder, name)):
-                assert not mod.startswith(forbidden), f"{sub}/{name} imports {mod}"
+    for path in _modules_under(sub):
+        for mod in _imports(path):
+            assert not mod.startswith(forbidden), f"{os.path.relpath(path, PKG)} imports {mod}"
 
 
 def test_only_the_cli_prints_or_exits():

@@ -14,8 +14,8 @@ from qiskit.quantum_info import Statevector
 
 from conftest import scene_path
 from qrmc.cli import cli
-from qrmc.compiler import compile_scene
-from qrmc.qasmread import load_qasm_circuit, parse_program
+from qrmc.compile.compiler import compile_scene
+from qrmc.qasm.reader import load_qasm_circuit, parse_program
 
 EXACT = 1e-12
 VARIANTS = {"compact": ("compact", "openqasm"), "portable": ("portable", "openqasm"),
@@ -122,9 +122,9 @@ def test_same_probabilities_on_aer_braket_and_every_profile(compiled, mirror, sc
 
 
 def test_objective_probability_matches_the_numpy_contract(mirror):
-    from qrmc.circuit.oracle import assemble
-    from qrmc.scene.loader import load_scene
-    from qrmc.walk import build_walk
+    from qrmc.compile.circuit.assemble import assemble
+    from qrmc.compile.scene.loader import load_scene
+    from qrmc.compile.walk.walk_model import build_walk
     from support.walk_numpy import probability_one, reference_state
     m = build_walk(load_scene(scene_path("mirror2d")))
     res = mirror["portable"]
@@ -144,12 +144,12 @@ def test_objective_probability_matches_the_numpy_contract(mirror):
 
 
 def test_angles_round_trip_exactly(mirror):
-    from qrmc.circuit.lower import lower
-    from qrmc.circuit.oracle import assemble
-    from qrmc.emit.profiles import decompose_cx_u
-    from qrmc.passes import optimize
-    from qrmc.scene.loader import load_scene
-    from qrmc.walk import build_walk
+    from qrmc.compile.circuit.lower import lower
+    from qrmc.compile.circuit.assemble import assemble
+    from qrmc.qasm.profiles import decompose_cx_u
+    from qrmc.compile.passes import optimize
+    from qrmc.compile.scene.loader import load_scene
+    from qrmc.compile.walk.walk_model import build_walk
     m = build_walk(load_scene(scene_path("mirror2d")))
     entry, path = next((e, p) for e, p in files(mirror["portable"]) if not e["trivially_zero"])
     pixel = next(p for p in m.pixels if list(p.cell) == entry["pixel"])
@@ -171,7 +171,7 @@ def test_header_and_manifest(mirror):
     assert len(man["files"]) == 3 * len({tuple(e["pixel"]) for e in man["files"]})
     on_disk = sorted(f for f in os.listdir(res.out_dir) if f.endswith(".qasm"))
     assert on_disk == sorted(e["file"] for e in man["files"])
-    from qrmc.files import sha256_file
+    from qrmc.files.atomic import sha256_file
     for entry, path in files(res):
         assert sha256_file(path) == entry["sha256"]
         head = open(path).read().split("qubit[")[0]
@@ -183,7 +183,7 @@ def test_header_and_manifest(mirror):
 
 
 def test_interrupted_compile_leaves_nothing(tmp_path, monkeypatch):
-    import qrmc.compiler as compiler
+    import qrmc.compile.compiler as compiler
     out = tmp_path / "out"
     calls = {"n": 0}
     real = compiler.emit_qasm

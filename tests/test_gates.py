@@ -8,16 +8,16 @@ import pytest
 from qiskit import QuantumCircuit
 from qiskit.quantum_info import Operator, Statevector
 
-from qrmc.circuit.coin import lower_coin, phase_flip, prefix_cubes
-from qrmc.circuit.cubes import cover, cube_points
-from qrmc.circuit.init import lower_prepare_basis, lower_prepare_state, lower_prepare_uniform
-from qrmc.circuit.ir import Coin, CoinGroup, PathTerm, PrepareBasis, PrepareState, PrepareUniform, Sample, Shift
-from qrmc.circuit.multiplex import diagonal, multiplexed_rotation
-from qrmc.circuit.path import lower_path_term
-from qrmc.circuit.sample import lower_sample, sample_angle
-from qrmc.circuit.shift import lower_shift
-from qrmc.coins import lambertian_coin, specular_coin
-from qrmc.directions import DirectionTable, builtin_vectors
+from qrmc.compile.circuit.scatter import lower_coin, phase_flip, prefix_cubes
+from qrmc.compile.circuit.cubes import cover, cube_points
+from qrmc.compile.circuit.prepare import lower_prepare_basis, lower_prepare_state, lower_prepare_uniform
+from qrmc.compile.circuit.ir import Coin, CoinGroup, PathTerm, PrepareBasis, PrepareState, PrepareUniform, Sample, Shift
+from qrmc.compile.circuit.multiplex import diagonal, multiplexed_rotation
+from qrmc.compile.circuit.pathsum import lower_path_term
+from qrmc.compile.circuit.encode import lower_sample, sample_angle
+from qrmc.compile.circuit.shift import lower_shift
+from qrmc.compile.walk.materials import lambertian_coin, specular_coin
+from qrmc.compile.walk.directions import DirectionTable, builtin_vectors
 
 RNG = np.random.default_rng(7)
 

@@ -10,11 +10,11 @@ from click.testing import CliRunner
 
 from conftest import scene_path
 from qrmc.cli import cli
-from qrmc.compiler import compile_scene
+from qrmc.compile.compiler import compile_scene
 from qrmc.errors import InputError
-from qrmc.qasmread import load_qasm_circuit
-from qrmc.runner.counts import estimate_folder, estimate_from_records
-from qrmc.runner.simulators import AerSimulatorBackend
+from qrmc.qasm.reader import load_qasm_circuit
+from qrmc.run.counts import estimate_folder, estimate_from_records
+from qrmc.run.simulators import AerSimulatorBackend
 
 
 @pytest.fixture(scope="module")

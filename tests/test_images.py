@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from qrmc import images
-from qrmc.images import (NAN_RGB, TONE_MAP, save_comparison_png, save_interpolated_png,
+from qrmc.report import images
+from qrmc.report.images import (NAN_RGB, TONE_MAP, save_comparison_png, save_interpolated_png,
                          save_lightmap_png)
 
 

@@ -7,17 +7,18 @@ import numpy as np
 import pytest
 
 from conftest import scene_path
-from qrmc.circuit.lower import lower
-from qrmc.circuit.oracle import assemble
-from qrmc.passes import PASSES, optimize
-from qrmc.scene.loader import load_scene
-from qrmc.walk import build_walk
+from qrmc.compile.circuit.lower import lower
+from qrmc.compile.circuit.assemble import assemble
+from qrmc.compile.passes import PASSES, optimize
+from qrmc.compile.scene.loader import load_scene
+from qrmc.compile.walk.walk_model import build_walk
 from support.embed import embed
 from support.sim import statevector
 from support.walk_numpy import probability_one, reference_state
 
 EXACT = 1e-12
 NO_DCE = tuple(p for p in PASSES if p != "drop_dead_code")
+FOLD = ("specialize_coins", "specialize_samples", "fuse_first_coin", "fold_constant_samples")
 
 
 def model(name):
@@ -58,7 +59,7 @@ def test_skipping_passes_keep_the_statevector(name):
         ref = reference_state(m, pixel, ch, o.layout)
         opt = optimize(assemble(m, pixel, ch), NO_DCE)
         sv = statevector(lower(opt))
-        full = embed(sv, opt.layout, o.layout, opt.meta["dropped_registers"])
+        full = embed(sv, opt.layout, o.layout, dict(opt.facts.removed_registers))
         assert np.max(np.abs(full - ref)) < EXACT, (pixel.cell, ch)
 
 
@@ -71,7 +72,7 @@ def test_dead_code_elimination_keeps_the_objective_probability(name):
         opt = optimize(o)
         p = probability_one(statevector(lower(opt)), opt.objective) if opt.ops else 0.0
         assert abs(p - p_ref) < EXACT
-        assert opt.meta.get("trivially_zero", False) == (not opt.ops)
+        assert opt.facts.trivially_zero == (not opt.ops)
 
 
 def test_each_pass_alone_keeps_the_statevector(mirror):
@@ -82,7 +83,7 @@ def test_each_pass_alone_keeps_the_statevector(mirror):
         for p in NO_DCE:
             opt = optimize(o, (p,))
             sv = statevector(lower(opt))
-            full = embed(sv, opt.layout, o.layout, opt.meta.get("dropped_registers", {}))
+            full = embed(sv, opt.layout, o.layout, dict(opt.facts.removed_registers))
             assert np.max(np.abs(full - ref)) < EXACT, p
 
 
@@ -138,7 +139,7 @@ def test_room2d_some_oracles_match_contract():
 
 def test_room2d_largest_oracle_is_100x_below_the_authors():
     """The authors' 17-qubit room2d oracle needs 744,685 CX after {cx, u} decomposition."""
-    from qrmc.emit.profiles import decompose_cx_u
+    from qrmc.qasm.profiles import decompose_cx_u
     m = model("room2d")
     worst = 0
     for pixel in m.pixels:
@@ -146,3 +147,43 @@ def test_room2d_largest_oracle_is_100x_below_the_authors():
             qc = decompose_cx_u(lower(optimize(assemble(m, pixel, ch))))
             worst = max(worst, qc.count_ops().get("cx", 0))
     assert 0 < worst <= 744_685 / 100
+
+
+def test_pass_manager_runs_exactly_the_passes_given_in_order(mirror):
+    from qrmc.compile.passes import PassManager
+    from qrmc.errors import InputError
+    with pytest.raises(InputError, match="unknown pass 'no_such_pass'"):
+        PassManager(["specialize_coins", "no_such_pass"])
+    with pytest.raises(InputError, match="twice"):
+        PassManager(["compact_qubits", "compact_qubits"])
+    differ = 0
+    for pixel, ch in cases(mirror, 3):
+        o = assemble(mirror, pixel, ch)
+        a = optimize(o, FOLD + ("drop_dead_code", "compact_qubits"))
+        b = optimize(o, FOLD + ("compact_qubits", "drop_dead_code"))
+        assert a.facts.passes_run == FOLD + ("drop_dead_code", "compact_qubits")
+        assert b.facts.passes_run == FOLD + ("compact_qubits", "drop_dead_code")
+        # compaction before dead-code removal cannot free the qubits that dead code held
+        assert a.layout.num_qubits <= b.layout.num_qubits <= o.layout.num_qubits
+        differ += a.layout.num_qubits < b.layout.num_qubits
+        ref = probability_one(reference_state(mirror, pixel, ch, o.layout), o.objective)
+        for opt in (a, b):
+            p = probability_one(statevector(lower(opt)), opt.objective) if opt.ops else 0.0
+            assert abs(p - ref) < EXACT
+    assert differ > 0
+
+
+def test_compiled_oracles_touch_every_declared_qubit():
+    """compact_qubits leaves no qubit that no gate acts on (room2d px_2_4 once declared 4 idle ones)."""
+    from qrmc.qasm.profiles import decompose_cx_u
+    for name in ("tiny2d", "mirror2d", "room2d"):
+        m = model(name)
+        pixels = m.pixels if name != "room2d" else [p for p in m.pixels if p.cell in ((2, 4), (1, 6), (3, 3))]
+        for pixel in pixels:
+            for ch in range(3):
+                o = optimize(assemble(m, pixel, ch))
+                if not o.ops:
+                    continue
+                qc = decompose_cx_u(lower(o))
+                used = {qc.find_bit(q).index for inst in qc.data for q in inst.qubits}
+                assert used | {o.objective} == set(range(qc.num_qubits)), (name, pixel.cell, ch)

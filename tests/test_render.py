@@ -10,8 +10,8 @@ from PIL import Image
 from conftest import scene_path
 from qrmc.cli import cli
 from qrmc.reference import exponential_lightmap
-from qrmc.scene.loader import load_scene
-from qrmc.walk import build_walk
+from qrmc.compile.scene.loader import load_scene
+from qrmc.compile.walk.walk_model import build_walk
 
 
 def test_reference_command_writes_the_exponential_map(tmp_path):

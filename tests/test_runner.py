@@ -9,13 +9,13 @@ import numpy as np
 import pytest
 
 from conftest import scene_path
-from qrmc.compiler import compile_scene
+from qrmc.compile.compiler import compile_scene
 from qrmc.errors import InputError
-from qrmc.runner import RunSettings, run_folder
-from qrmc.runner.grover import grover_power
-from qrmc.runner.oracles import load_oracle, read_oracles
-from qrmc.runner.samplers import CircuitSampler, GroverCircuits
-from qrmc.runner.simulators import AerSimulatorBackend
+from qrmc.run import RunSettings, run_folder
+from qrmc.run.grover import grover_power
+from qrmc.run.oracle_files import load_oracle, read_oracles
+from qrmc.run.samplers import CircuitSampler, GroverCircuits
+from qrmc.run.simulators import AerSimulatorBackend
 
 
 @pytest.fixture(scope="module")
@@ -145,7 +145,7 @@ def test_same_content_pixels_use_independent_streams(tiny_dir, tmp_path):
 
 
 def test_resume_after_interrupt_and_torn_line(tiny_dir, tmp_path, monkeypatch):
-    import qrmc.runner.run as run_mod
+    import qrmc.run.runner as run_mod
     src = copy(tiny_dir, tmp_path)
     settings = RunSettings(estimator="iqae", epsilon=0.02, seed=3)
     full = {r["file"]: r for r in run_folder(src, settings, str(tmp_path / "full")).records}

@@ -8,9 +8,9 @@ from click.testing import CliRunner
 
 from qrmc.cli import cli
 from qrmc.errors import InputError
-from qrmc.scene.loader import load_scene
-from qrmc.walk import build_walk
-from qrmc.validate import check_walks
+from qrmc.compile.scene.loader import load_scene
+from qrmc.compile.walk.walk_model import build_walk
+from qrmc.compile.validate import check_walks
 
 GOOD = textwrap.dedent("""\
     name: t

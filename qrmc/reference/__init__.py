@@ -9,10 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._walk import PROBABILITY_FLOOR, WalkLeftGridError
+from .transitions import PROBABILITY_FLOOR, WalkLeftGridError
 from .exponential import (exponential_expectations, exponential_lightmap, exponential_pixel,
                           exponential_probability)
-from .montecarlo import montecarlo_lightmap, montecarlo_paths, montecarlo_pixel, pixel_stream
+from .sampled_walks import montecarlo_lightmap, montecarlo_paths, montecarlo_pixel, pixel_stream
 
 __all__ = ["reference_lightmap", "METHODS", "exponential_lightmap", "exponential_pixel",
            "exponential_probability", "exponential_expectations", "montecarlo_lightmap",

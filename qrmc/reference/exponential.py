@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._walk import (channel_index, check_inside, initial_directions, resolve_pixel,
+from .transitions import (channel_index, check_inside, initial_directions, resolve_pixel,
                     transition_probabilities)
 
 __all__ = ["exponential_lightmap", "exponential_pixel", "exponential_probability",

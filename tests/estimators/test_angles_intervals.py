@@ -3,15 +3,15 @@ import math
 import numpy as np
 import pytest
 
-from qrmc.estimators.angles import (
+from qrmc.run.estimators.angles import (
     amplitude_from_angle,
     angle_from_amplitude,
     branch_of,
     invert_on_branch,
     prob_one,
 )
-from qrmc.estimators.intervals import clopper_pearson, wilson
-from qrmc.estimators.likelihood import likelihood_region, maximize_likelihood
+from qrmc.run.estimators.intervals import clopper_pearson, wilson
+from qrmc.run.estimators.likelihood import likelihood_region, maximize_likelihood
 
 pytestmark = pytest.mark.filterwarnings("error")
 

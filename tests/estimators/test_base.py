@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from qrmc.estimators import (
+from qrmc.run.estimators import (
     ESTIMATORS,
     Budget,
     CircuitLog,

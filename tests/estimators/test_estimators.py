@@ -3,9 +3,9 @@ import math
 import numpy as np
 import pytest
 
-from qrmc.estimators import ESTIMATORS, Budget, ExactSampler, MonteCarlo, make_estimator
-from qrmc.estimators.fae import pick_shift
-from qrmc.estimators.iqae import find_next_k
+from qrmc.run.estimators import ESTIMATORS, Budget, ExactSampler, MonteCarlo, make_estimator
+from qrmc.run.estimators.fae import pick_shift
+from qrmc.run.estimators.iqae import find_next_k
 
 pytestmark = pytest.mark.filterwarnings("error")
 

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
-from qrmc.scene.loader import load_scene
-from qrmc.walk import build_walk
+from qrmc.compile.scene.loader import load_scene
+from qrmc.compile.walk.walk_model import build_walk
 
 SCENES = Path(__file__).resolve().parents[2] / "scenes"
 

@@ -7,7 +7,7 @@ import pytest
 
 from qrmc.reference import (WalkLeftGridError, exponential_lightmap, montecarlo_lightmap,
                             montecarlo_paths, montecarlo_pixel, pixel_stream)
-from qrmc.reference.montecarlo import CHUNK
+from qrmc.reference.sampled_walks import CHUNK
 
 from .helpers import scene_model, shipped_model
 

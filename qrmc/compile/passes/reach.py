@@ -1,0 +1,82 @@
+"""Analysis: which walker basis states (position, direction) can carry amplitude before each op.
+
+The support is propagated classically through R, C and S: a coin sends w to every w' with a nonzero
+matrix entry, a shift adds its offset.  It is a superset of the true support (interference may cancel
+more), which is all the specialising passes need.  Shifts that cross the grid edge are recorded.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from qrmc.compile.circuit.ir import Coin, Oracle, PrepareBasis, PrepareUniform, Shift
+
+__all__ = ["Reach", "reachability", "value_of", "holds"]
+
+WALKER = ("x", "y", "z", "dir")
+
+
+def value_of(state: int, qubits) -> int:
+    return sum(((state >> q) & 1) << b for b, q in enumerate(qubits))
+
+
+def _with_value(state: int, qubits, value: int) -> int:
+    for b, q in enumerate(qubits):
+        state = (state & ~(1 << q)) | (((value >> b) & 1) << q)
+    return state
+
+
+def holds(state: int, cube) -> bool:
+    return all(((state >> q) & 1) == bit for q, bit in cube)
+
+
+@dataclass(frozen=True)
+class Reach:
+    before: tuple[frozenset, ...]  # support before op i (walker qubits only)
+    final: frozenset  # support after the last op
+    leaks: tuple[tuple[int, int, int], ...]  # (op index, state, axis) of shifts leaving the grid
+
+
+def reachability(oracle: Oracle) -> Reach:
+    walker = {q for name in WALKER if name in oracle.layout for q in oracle.layout[name].qubits}
+    support = {0}
+    before, leaks = [], []
+    for i, op in enumerate(oracle.ops):
+        before.append(frozenset(support))
+        if isinstance(op, PrepareBasis) and set(op.qubits) <= walker:
+            support = {_with_value(s, op.qubits, op.value) for s in support}
+        elif isinstance(op, PrepareUniform) and set(op.qubits) <= walker:
+            support = {_with_value(s, op.qubits, v) for s in support for v in range(op.count)}
+        elif isinstance(op, Coin):
+            support = _coin(op, support)
+        elif isinstance(op, Shift):
+            support = _shift(op, support, i, leaks)
+    return Reach(tuple(before), frozenset(support), tuple(leaks))
+
+
+def _coin(op: Coin, support):
+    out = set()
+    for s in support:
+        w = value_of(s, op.dir_qubits)
+        group = next((g for g in op.groups if any(holds(s, c) for c in g.cubes)), None)
+        if group is None:
+            out.add(s)
+            continue
+        for w2 in np.flatnonzero(np.abs(group.matrix[:, w]) > 1e-12):
+            out.add(_with_value(s, op.dir_qubits, int(w2)))
+    return out
+
+
+def _shift(op: Shift, support, index, leaks):
+    out = set()
+    for s in support:
+        w = value_of(s, op.dir_qubits)
+        for a, (axis, offsets) in enumerate(zip(op.axes, op.offsets)):
+            v = value_of(s, axis) + offsets[w]
+            if not 0 <= v < 1 << len(axis):
+                leaks.append((index, s, a))
+            s = _with_value(s, axis, v % (1 << len(axis)))
+        out.add(s)
+    return out

@@ -1,0 +1,3 @@
+"""The walk a scene defines: direction tables, materials (scattering matrices), normals, pixels."""
+
+__all__: list[str] = []

@@ -1,0 +1,3 @@
+"""Images and the one-command render driver."""
+
+__all__: list[str] = []

@@ -1,0 +1,88 @@
+"""`qrmc render`: compile, simulate, estimate, reference and images in one straight line."""
+
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from qrmc.compile.compiler import compile_scene
+from qrmc.files.atomic import write_json_atomic
+from .images import save_comparison_png, save_interpolated_png, save_lightmap_png
+from qrmc.reference import reference_lightmap
+from qrmc.run import RunSettings, run_folder
+from qrmc.compile.scene.loader import load_scene
+from qrmc.compile.walk.walk_model import build_walk
+
+__all__ = ["render_scene", "RenderResult", "error_table", "save_npy"]
+
+
+@dataclass(frozen=True)
+class RenderResult:
+    out_dir: str
+    summary: dict
+
+
+def save_npy(path, array) -> None:
+    tmp = path + ".tmp.npy"
+    np.save(tmp, array)
+    os.replace(tmp, path)
+
+
+def error_table(estimate: np.ndarray, reference: np.ndarray) -> dict:
+    """RMSE and max |error| per channel over the cells both maps define."""
+    out = {}
+    for c, name in enumerate("rgb"):
+        e, r = estimate[..., c], reference[..., c]
+        mask = np.isfinite(e) & np.isfinite(r)
+        d = e[mask] - r[mask]
+        out[name] = {"rmse": float(np.sqrt(np.mean(d * d))) if d.size else None,
+                     "max": float(np.max(np.abs(d))) if d.size else None}
+    mask = np.isfinite(estimate) & np.isfinite(reference)
+    d = (estimate - reference)[mask]
+    out["all"] = {"rmse": float(np.sqrt(np.mean(d * d))) if d.size else None,
+                  "max": float(np.max(np.abs(d))) if d.size else None}
+    return out
+
+
+def render_scene(scene_path, out_dir=None, *, settings: RunSettings = RunSettings(), workers: int = 2,
+                 fresh: bool = False, compile_progress=None, run_progress=None) -> RenderResult:
+    t0 = time.perf_counter()
+    scene = load_scene(scene_path)
+    out_dir = os.fspath(out_dir or os.path.join("renders", scene.name))
+    qasm_dir = os.path.join(out_dir, "qasm")
+    compiled = compile_scene(scene_path, qasm_dir, profile="compact", progress=compile_progress)
+    run = run_folder(qasm_dir, settings, os.path.join(out_dir, "run"), workers=workers, fresh=fresh,
+                     progress=run_progress)
+    model = build_walk(scene)
+    reference, _ = reference_lightmap(model, "exponential")
+    quantum = np.load(os.path.join(run.out_dir, "lightmap.npy"))
+    exact = np.load(os.path.join(run.out_dir, "lightmap_exact.npy")) if settings.noise is None else None
+    save_npy(os.path.join(out_dir, "reference.npy"), reference)
+    images = {
+        "lightmap": save_lightmap_png(quantum, os.path.join(out_dir, "lightmap.png")).path,
+        "interpolated": save_interpolated_png(quantum, os.path.join(out_dir, "lightmap_bilinear.png")).path,
+        "reference": save_lightmap_png(reference, os.path.join(out_dir, "reference.png")).path,
+        "comparison": save_comparison_png(reference, quantum, os.path.join(out_dir, "comparison.png"),
+                                          titles=("exponential reference", f"quantum ({settings.estimator})",
+                                                  None)).path,
+    }
+    stats = compiled.stats["summary"]
+    big = stats["largest"]
+    summary = {
+        "scene": scene.name, "pixels": len(model.pixels), "oracles": stats["files"],
+        "simulations": run.simulations, "max_qubits": stats["max_qubits"],
+        "largest_oracle": {"file": big["file"], "qubits": big["qubits"], "cx": big["cx_u"]["cx"],
+                           "depth": big["cx_u"]["depth"]},
+        "oracle_calls": int(sum(r["oracle_calls"] for r in run.records)),
+        "settings": settings.to_dict(),
+        "error_vs_reference": error_table(quantum, reference),
+        "exact_quantum_vs_reference": error_table(exact, reference) if exact is not None else None,
+        "wall_seconds": {"compile": compiled.seconds, "run": run.seconds, "total": time.perf_counter() - t0},
+        "images": images, "out_dir": out_dir,
+        "tone_map": "linear, clipped to [0, 1] (values above 1 show white); NaN cells grey",
+    }
+    write_json_atomic(os.path.join(out_dir, "summary.json"), summary)
+    return RenderResult(out_dir, summary)
