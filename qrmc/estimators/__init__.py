@@ -5,6 +5,7 @@ sum(shots·(2k+1)) oracle calls, bounded by a `Budget`.  See docs/estimators.md.
 """
 from __future__ import annotations
 
+from .bae import BayesianAE
 from .base import Budget, CircuitLog, Estimate, Estimator, ExactSampler, Sampler, circuit_cost
 from .fae import FasterAE
 from .iqae import IterativeAE
@@ -12,6 +13,7 @@ from .mlae import MaximumLikelihoodAE
 from .montecarlo import MonteCarlo
 
 ESTIMATORS: dict[str, type[Estimator]] = {
+    "bae": BayesianAE,
     "fae": FasterAE,
     "iqae": IterativeAE,
     "mlae": MaximumLikelihoodAE,
@@ -29,6 +31,7 @@ def make_estimator(name: str, **options) -> Estimator:
 
 
 __all__ = [
+    "BayesianAE",
     "Budget",
     "CircuitLog",
     "ESTIMATORS",

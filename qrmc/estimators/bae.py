@@ -1,0 +1,73 @@
+"""Bayesian adaptive amplitude estimation: one shot at a time, k chosen from the posterior.
+
+After every shot the posterior of θ (uniform prior, `GridPosterior`) is updated, and
+the next circuit is the n = 2k+1 that maximises the expected information per oracle
+call, log(Var[a] / E[Var[a] after one shot at n]) / n, over odd candidates spread
+around the scale 1/σ_t the posterior supports.  The expected variance is computed on
+the grid, so aliases the data cannot yet exclude count against large n: k grows only
+as fast as the posterior allows, and the reported interval — the highest-posterior-
+density hull at the requested confidence — widens over every alias still plausible.
+This is the adaptive-k Bayesian design of Wiebe & Granade (2016, arXiv:1508.00869) for
+phase estimation, applied to the sin²((2k+1)θ) likelihood of amplitude estimation.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .base import Budget, CircuitLog, Estimate, Estimator, Sampler
+from .posterior import GridPosterior
+
+__all__ = ["BayesianAE", "MAX_ROUNDS"]
+
+MAX_ROUNDS = 1_000_000
+
+
+class BayesianAE(Estimator):
+    """Adaptive-k Bayesian AE with `shots` shots per circuit and `candidates` k per step."""
+
+    name = "bae"
+
+    def __init__(self, shots: int = 4, candidates: int = 32, spread: float = 8.0,
+                 scale: float = 0.25, points: int = 1024):
+        if shots < 1 or candidates < 2 or spread <= 1 or scale <= 0 or points < 64:
+            raise ValueError("need shots >= 1, candidates >= 2, spread > 1, scale > 0, points >= 64")
+        self.shots, self.candidates, self.spread = int(shots), int(candidates), float(spread)
+        self.scale, self.points = float(scale), int(points)
+
+    def _candidates(self, post: GridPosterior, left: float) -> np.ndarray:
+        sigma = post.std_t()
+        centre = self.scale / sigma if sigma > 0 else float(post.max_n())
+        top = min(centre * self.spread, post.max_n(), left / self.shots, 2.0**50)
+        bottom = min(max(1.0, centre / self.spread), top)
+        ns = np.unique(np.round((np.geomspace(bottom, max(top, 1.0), self.candidates) - 1) / 2)) * 2 + 1
+        ns = ns[(ns >= 1) & (ns * self.shots <= left)]
+        return ns if ns.size else np.array([1.0])
+
+    def estimate(self, sampler: Sampler, budget: Budget) -> Estimate:
+        log = CircuitLog(sampler, budget)
+        post = GridPosterior(self.points)
+        for _ in range(MAX_ROUNDS):
+            left = log.remaining()
+            if left < 1:
+                break
+            var = post.variance()
+            ns = self._candidates(post, left)
+            if var <= 0:
+                n = int(ns[-1])
+            else:
+                with np.errstate(divide="ignore"):
+                    rate = np.log(var / np.maximum(post.expected_variance(ns), 1e-300)) / ns
+                n = int(ns[int(np.argmax(rate))])
+            k = (n - 1) // 2
+            shots = log.affordable_shots(k, self.shots)
+            if shots < 1:
+                break
+            post.add(k, shots, log.run(k, shots))
+            if budget.epsilon is not None:
+                low, high = post.hpd(budget.confidence)
+                if budget.reached((high - low) / 2):
+                    break
+        low, high = post.hpd(budget.confidence)
+        return log.result(post.mean(), low, high, self.name)

@@ -1,0 +1,158 @@
+"""Posterior of t = 2θ/π on an adaptive grid, from binomial records of Q^k A.
+
+The prior is uniform in θ.  The grid covers only the support where the log posterior is
+within `DROP` of its maximum (padded), and is rebuilt from all records whenever that
+region shrinks to a quarter of the grid (one window per cluster of plausible t), so the
+grid spacing stays a small fraction of the posterior width however narrow it gets.  Mass outside the support is below
+e^-DROP relative to the peak: dropping it changes any interval by far less than its
+confidence level.
+"""
+from __future__ import annotations
+
+import math
+from collections import defaultdict
+
+import numpy as np
+
+from .angles import HALF_PI, amplitude_from_angle, folded_phase
+
+__all__ = ["GridPosterior", "DROP", "POINTS", "PER_BRANCH"]
+
+DROP = 20.0       # log-posterior drop that bounds the support (mass e^-20 per point)
+POINTS = 1024     # grid points over the support
+PER_BRANCH = 12   # fewest grid points per monotone branch of any circuit used
+
+
+def _loglik(n, m, h, t):
+    """Σ over pooled circuits (n, m shots, h ones) of the binomial log likelihood at t."""
+    f = folded_phase(np.asarray(n, dtype=float)[:, None], t[None, :])
+    with np.errstate(divide="ignore"):
+        # p = sin²(πf/2), 1 − p = sin²(π(1 − f)/2): exact zeros at the branch ends.
+        lp = 2 * np.log(np.sin(HALF_PI * f))
+        lq = 2 * np.log(np.sin(HALF_PI * (1 - f)))
+    h = np.asarray(h, dtype=float)[:, None]
+    miss = np.asarray(m, dtype=float)[:, None] - h
+    # 0·log 0 = 0: a count of zero contributes nothing, even where p is exactly 0.
+    with np.errstate(invalid="ignore"):
+        terms = np.where(h > 0, h * lp, 0.0) + np.where(miss > 0, miss * lq, 0.0)
+    return terms.sum(axis=0)
+
+
+class GridPosterior:
+    """Posterior over t ∈ [0, 1] given the circuits added so far.
+
+    The grid is a union of windows (one per cluster of plausible t, e.g. aliases the
+    data cannot yet exclude), each uniformly spaced; every point carries its cell width
+    so masses stay right on the non-uniform grid.
+    """
+
+    def __init__(self, points: int = POINTS):
+        self.points = int(points)
+        self.counts: dict[int, list[int]] = defaultdict(lambda: [0, 0])
+        self._build([(0.0, 1.0)])
+
+    # -- grid -------------------------------------------------------------------------
+    def _build(self, windows) -> None:
+        total = sum(hi - lo for lo, hi in windows)
+        ts, cells, edges = [], [], []
+        for lo, hi in windows:
+            count = max(32, int(round(self.points * (hi - lo) / total)))
+            ts.append(np.linspace(lo, hi, count))
+            cells.append(np.full(count, (hi - lo) / (count - 1)))
+        self.windows = list(windows)
+        self.t = np.concatenate(ts)
+        self.cell = np.concatenate(cells)
+        self.a = amplitude_from_angle(self.t)
+        if self.counts:
+            ns = np.array(list(self.counts), dtype=float)
+            ms = np.array([c[0] for c in self.counts.values()], dtype=float)
+            hs = np.array([c[1] for c in self.counts.values()], dtype=float)
+            self.log = _loglik(ns, ms, hs, self.t)
+        else:
+            self.log = np.zeros(self.t.size)
+        self._normalise()
+
+    def _normalise(self) -> None:
+        top = self.log.max()
+        if not math.isfinite(top):  # cannot happen for data the model can produce
+            raise ValueError("records have zero likelihood everywhere")
+        self.w = np.exp(self.log - top) * self.cell
+        self.w /= self.w.sum()
+
+    def max_n(self) -> int:
+        """Largest n = 2k+1 the grid resolves with PER_BRANCH points per branch."""
+        span = float(self.cell.max())
+        return int(min(1.0 / (PER_BRANCH * span), 2.0**50)) if span > 0 else 2**50
+
+    def _maybe_shrink(self) -> None:
+        inside = self.log >= self.log.max() - DROP
+        # Runs of plausible points; a run never spans two windows (their cells differ).
+        edge = np.flatnonzero(np.diff(np.concatenate(([0], inside.astype(np.int8), [0]))))
+        starts, stops = edge[::2], edge[1::2] - 1
+        if starts.size > self.points // 64:
+            return  # too many modes to give each its own window
+        windows = []
+        for i0, i1 in zip(starts, stops):
+            pad = 2 * self.cell[i0] + (self.t[i1] - self.t[i0]) / 4
+            lo, hi = max(0.0, self.t[i0] - pad), min(1.0, self.t[i1] + pad)
+            if windows and lo <= windows[-1][1]:
+                windows[-1] = (windows[-1][0], max(hi, windows[-1][1]))
+            else:
+                windows.append((lo, hi))
+        old = sum(hi - lo for lo, hi in self.windows)
+        new = sum(hi - lo for lo, hi in windows)
+        if new < old / 4 and new > 0:
+            self._build(windows)
+
+    # -- data -------------------------------------------------------------------------
+    def add(self, k: int, shots: int, ones: int) -> None:
+        n = 2 * int(k) + 1
+        entry = self.counts[n]
+        entry[0] += int(shots)
+        entry[1] += int(ones)
+        self.log = self.log + _loglik([n], [shots], [ones], self.t)
+        self._normalise()
+        self._maybe_shrink()
+
+    # -- summaries --------------------------------------------------------------------
+    def mean(self) -> float:
+        return float(self.w @ self.a)
+
+    def std_t(self) -> float:
+        mu = self.w @ self.t
+        return float(math.sqrt(max(self.w @ (self.t * self.t) - mu * mu, 0.0)))
+
+    def variance(self) -> float:
+        mu = self.w @ self.a
+        return float(max(self.w @ (self.a * self.a) - mu * mu, 0.0))
+
+    def hpd(self, confidence: float) -> tuple[float, float]:
+        """Hull in a of the highest-density grid set holding `confidence` of the mass.
+
+        Each grid point stands for its cell, so the hull is widened by half a cell on
+        each side (in t) before mapping to a.
+        """
+        order = np.argsort(self.log)[::-1]  # by density, not by cell mass
+        mass = np.cumsum(self.w[order])
+        keep = order[: int(np.searchsorted(mass, confidence)) + 1]
+        first, last = keep.min(), keep.max()
+        lo = max(float(self.t[first] - self.cell[first] / 2), 0.0)
+        hi = min(float(self.t[last] + self.cell[last] / 2), 1.0)
+        if first == 0 and self.t[0] == 0.0:
+            lo = 0.0
+        if last == self.t.size - 1 and self.t[-1] == 1.0:
+            hi = 1.0
+        return amplitude_from_angle(lo), amplitude_from_angle(hi)
+
+    def expected_variance(self, ns: np.ndarray) -> np.ndarray:
+        """Expected posterior variance of a after one more shot of each candidate n."""
+        p = 0.5 - 0.5 * np.cos(np.pi * np.mod(ns[:, None] * self.t[None, :], 2.0))
+        wa = self.w * self.a
+        p1 = p @ self.w
+        s1 = p @ wa
+        mu = wa.sum()
+        second = self.w @ (self.a * self.a)
+        p0 = 1.0 - p1
+        with np.errstate(divide="ignore", invalid="ignore"):
+            gain = np.where(p1 > 1e-300, s1 * s1 / p1, 0.0) + np.where(p0 > 1e-300, (mu - s1) ** 2 / p0, 0.0)
+        return second - gain
