@@ -29,6 +29,7 @@ class Estimate:
     records: tuple[Record, ...]
     estimator: str
     confidence: float
+    notes: tuple[str, ...] = ()  # run-time warnings, e.g. an interval widened at a small budget
 
     def __post_init__(self):
         numbers = (self.value, self.ci_low, self.ci_high)
@@ -46,6 +47,7 @@ class Estimate:
     def to_dict(self) -> dict:
         out = asdict(self)
         out["records"] = [list(r) for r in self.records]
+        out["notes"] = list(self.notes)
         return out
 
 
@@ -154,13 +156,13 @@ class CircuitLog:
         self.oracle_calls += cost
         return int(ones)
 
-    def result(self, value: float, low: float, high: float, name: str) -> Estimate:
+    def result(self, value: float, low: float, high: float, name: str, notes=()) -> Estimate:
         # Clamp only rounding-level excursions; the estimators keep the order themselves.
         value = min(max(float(value), 0.0), 1.0)
         low = min(max(float(low), 0.0), value)
         high = max(min(float(high), 1.0), value)
         return Estimate(value, low, high, self.oracle_calls, tuple(self.records), name,
-                        self.budget.confidence)
+                        self.budget.confidence, tuple(notes))
 
 
 class Estimator(ABC):

@@ -33,6 +33,7 @@ from .angles import amplitude_from_angle, branch_of, invert_on_branch, prob_one
 from .base import Budget, CircuitLog, Estimate, Estimator, Sampler
 from .intervals import clopper_pearson, two_sided_z
 from .likelihood import likelihood_region
+from .posterior import GridPosterior, SMALL_BUDGET, small_budget_interval, small_budget_note
 
 __all__ = ["pick_shift", "FasterAE", "MAX_ROUNDS"]
 
@@ -89,7 +90,10 @@ class FasterAE(Estimator):
     name = "fae"
 
     def __init__(self, first_shots: int = 16, second_shots: int = 2, extra: float = 0.5,
-                 round_alpha: float = 1e-9, next_width: float = 1.75):
+                 round_alpha: float = 1e-9, next_width: float = 1.75, interval: str = "posterior"):
+        if interval not in ("posterior", "likelihood-ratio"):
+            raise ValueError("interval must be 'posterior' or 'likelihood-ratio'")
+        self.interval = interval
         if first_shots < 1 or second_shots < 1 or extra < 0 or not 0 < round_alpha < 1:
             raise ValueError("need shots >= 1, extra >= 0 and 0 < round_alpha < 1")
         self.first_shots, self.second_shots = int(first_shots), int(second_shots)
@@ -145,7 +149,7 @@ class FasterAE(Estimator):
             else:
                 _, lo, hi = likelihood_region(log.records, lo, hi, strict_drop)
             if budget.epsilon is not None and \
-                    budget.reached(self._interval(log, lo, hi, final_drop)[3]):
+                    budget.reached(self._interval(log, lo, hi, final_drop, budget.confidence)[3]):
                 break
             if plan != wanted:
                 break  # a shrunken level used up the budget
@@ -156,14 +160,20 @@ class FasterAE(Estimator):
                 # Repeating the same pair keeps its likelihood peaks where they are, a wrong
                 # one included; a neighbouring k moves the aliases and lets the data decide.
                 k += 1
-        t_hat, ci_lo, ci_hi, _ = self._interval(log, lo, hi, final_drop)
-        return log.result(amplitude_from_angle(t_hat), amplitude_from_angle(ci_lo),
-                          amplitude_from_angle(ci_hi), self.name)
+        t_hat, low, high, _ = self._interval(log, lo, hi, final_drop, budget.confidence)
+        notes = ()
+        if log.oracle_calls < SMALL_BUDGET:
+            low, high = small_budget_interval(log, budget.confidence)
+            notes = (small_budget_note(self.name, log.oracle_calls, budget.confidence),)
+        return log.result(amplitude_from_angle(t_hat), low, high, self.name, notes)
 
-    @staticmethod
-    def _interval(log: CircuitLog, lo: float, hi: float, drop: float):
+    def _interval(self, log: CircuitLog, lo: float, hi: float, drop: float, confidence: float):
+        """(t̂, a_low, a_high, half-width in a) of the interval reported at `confidence`."""
         t_hat, ci_lo, ci_hi = likelihood_region(log.records, lo, hi, drop)
-        return t_hat, ci_lo, ci_hi, (amplitude_from_angle(ci_hi) - amplitude_from_angle(ci_lo)) / 2
+        low, high = amplitude_from_angle(ci_lo), amplitude_from_angle(ci_hi)
+        if self.interval == "posterior":
+            low, high = GridPosterior.from_records(log.records).hpd(confidence)
+        return t_hat, low, high, (high - low) / 2
 
     @staticmethod
     def _fit(log: CircuitLog, plan):

@@ -18,6 +18,7 @@ from .angles import amplitude_from_angle, angle_from_amplitude, branch_of, inver
 from .base import Budget, CircuitLog, Estimate, Estimator, Sampler
 from .intervals import clopper_pearson
 from .likelihood import maximize_likelihood
+from .posterior import GridPosterior
 
 __all__ = ["find_next_k", "IterativeAE", "MAX_ROUNDS"]
 
@@ -48,13 +49,20 @@ class IterativeAE(Estimator):
     which rare as it is would dominate the RMSE, so by default the rounds are held to a
     stricter level than the reported confidence (the interval then over-covers).
     Point estimate `"mle"` (default) maximises the likelihood of all rounds inside the
-    final interval; `"midpoint"` is the paper's.
+    final window; `"midpoint"` is the paper's.  The window is sound but, being a union
+    bound at the strict level, about ±4.7σ wide; `interval="posterior"` (default)
+    reports the highest-posterior-density interval of all rounds inside the window at
+    the budget's confidence instead (calibrated: its width tracks the achieved error),
+    and epsilon mode stops on it; `"window"` reports the window itself.
     """
 
     name = "iqae"
 
     def __init__(self, shots: int = 8, min_ratio: float = 2.0, point: str = "mle",
-                 round_alpha: float = 1e-3):
+                 round_alpha: float = 1e-3, interval: str = "posterior"):
+        if interval not in ("posterior", "window"):
+            raise ValueError("interval must be 'posterior' or 'window'")
+        self.interval = interval
         if shots < 1 or min_ratio <= 1 or point not in ("mle", "midpoint"):
             raise ValueError("need shots >= 1, min_ratio > 1, point in {'mle', 'midpoint'}")
         if not 0 < round_alpha < 1:
@@ -69,7 +77,9 @@ class IterativeAE(Estimator):
         base_lo, base_hi = t_lo, t_hi  # interval known before this k started
         pooled_shots = pooled_ones = 0
         for _ in range(MAX_ROUNDS):
-            if budget.reached(self._half_width(t_lo, t_hi)):
+            # Cheap test first: the calibrated interval lies inside the window.
+            if budget.epsilon is not None and budget.reached(self._half_width(t_lo, t_hi)) \
+                    or self._calibrated_reached(log, budget, t_lo, t_hi):
                 break
             next_k = find_next_k(k, t_lo, t_hi, self.min_ratio, n_cap=log.remaining())
             if next_k != k:
@@ -91,12 +101,26 @@ class IterativeAE(Estimator):
             # k is kept.  An empty overlap means a failed interval: keep the newest.
             lo, hi = max(base_lo, new_lo), min(base_hi, new_hi)
             t_lo, t_hi = (lo, hi) if lo <= hi else (new_lo, new_hi)
-        if self.point == "mle":
-            t_hat = maximize_likelihood(log.records, t_lo, t_hi)
+        if self.interval == "window":
+            low, high = amplitude_from_angle(t_lo), amplitude_from_angle(t_hi)
         else:
-            t_hat = angle_from_amplitude((amplitude_from_angle(t_lo) + amplitude_from_angle(t_hi)) / 2)
-        return log.result(amplitude_from_angle(t_hat), amplitude_from_angle(t_lo),
-                          amplitude_from_angle(t_hi), self.name)
+            low, high = self._posterior(log, t_lo, t_hi).hpd(budget.confidence)
+        if self.point == "mle":
+            value = amplitude_from_angle(maximize_likelihood(log.records, t_lo, t_hi))
+        else:
+            value = (amplitude_from_angle(t_lo) + amplitude_from_angle(t_hi)) / 2
+        return log.result(value, low, high, self.name)
+
+    def _posterior(self, log, t_lo, t_hi):
+        if t_hi <= t_lo:
+            t_lo, t_hi = max(t_lo - 1e-12, 0.0), min(t_hi + 1e-12, 1.0)
+        return GridPosterior.from_records(log.records, t_lo, t_hi)
+
+    def _calibrated_reached(self, log, budget, t_lo, t_hi) -> bool:
+        if budget.epsilon is None or self.interval == "window" or not log.records:
+            return False
+        low, high = self._posterior(log, t_lo, t_hi).hpd(budget.confidence)
+        return budget.reached((high - low) / 2)
 
     @staticmethod
     def _half_width(t_lo: float, t_hi: float) -> float:

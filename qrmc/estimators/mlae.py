@@ -9,10 +9,13 @@ from __future__ import annotations
 
 import math
 
+from scipy.stats import norm
+
 from .angles import HALF_PI, amplitude_from_angle
 from .base import Budget, CircuitLog, Estimate, Estimator, Sampler, circuit_cost
 from .intervals import two_sided_z
 from .likelihood import fisher_sigma, likelihood_region
+from .posterior import GridPosterior, SMALL_BUDGET, small_budget_interval, small_budget_note
 
 __all__ = ["schedule_ks", "MaximumLikelihoodAE", "MAX_K", "MAX_LINEAR"]
 
@@ -52,7 +55,10 @@ class MaximumLikelihoodAE(Estimator):
     name = "mlae"
 
     def __init__(self, schedule: str = "exponential", shots: int = 2, extra: float = 1.0,
-                 ratio: float = 1.2):
+                 ratio: float = 1.2, interval: str = "posterior"):
+        if interval not in ("posterior", "likelihood-ratio"):
+            raise ValueError("interval must be 'posterior' or 'likelihood-ratio'")
+        self.interval = interval
         if shots < 1 or extra < 0 or ratio <= 1:
             raise ValueError("need shots >= 1, extra >= 0 and ratio > 1")
         self.ks = schedule_ks(schedule, ratio)
@@ -90,14 +96,19 @@ class MaximumLikelihoodAE(Estimator):
                 break
             if shots < wanted:  # the partial level used up the budget
                 break
-        (t_hat, low, high), _ = self._interval(log, z)
-        return log.result(amplitude_from_angle(t_hat), amplitude_from_angle(low),
-                          amplitude_from_angle(high), self.name)
+        (value, low, high), _ = self._interval(log, z)
+        notes = ()
+        if log.oracle_calls < SMALL_BUDGET:
+            low, high = small_budget_interval(log, budget.confidence)
+            notes = (small_budget_note(self.name, log.oracle_calls, budget.confidence),)
+        return log.result(value, low, high, self.name, notes)
 
-    @staticmethod
-    def _interval(log: CircuitLog, z: float):
+    def _interval(self, log: CircuitLog, z: float):
         # Likelihood-ratio interval: unlike t̂ ± z/sqrt(Fisher) it stays honest with few
         # shots and at the edges, and it widens over every alias the data cannot exclude.
         t_hat, low, high = likelihood_region(log.records, 0.0, 1.0, z * z / 2)
-        half_width = (amplitude_from_angle(high) - amplitude_from_angle(low)) / 2
-        return (t_hat, low, high), half_width
+        low, high = amplitude_from_angle(low), amplitude_from_angle(high)
+        if self.interval == "posterior":
+            confidence = 2 * float(norm.cdf(z)) - 1
+            low, high = GridPosterior.from_records(log.records).hpd(confidence)
+        return (amplitude_from_angle(t_hat), low, high), (high - low) / 2

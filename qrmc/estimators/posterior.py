@@ -16,11 +16,12 @@ import numpy as np
 
 from .angles import HALF_PI, amplitude_from_angle, folded_phase
 
-__all__ = ["GridPosterior", "DROP", "POINTS", "PER_BRANCH"]
+__all__ = ["GridPosterior", "SMALL_BUDGET", "small_budget_interval", "small_budget_note", "DROP", "POINTS", "PER_BRANCH", "MAX_POINTS"]
 
 DROP = 20.0       # log-posterior drop that bounds the support (mass e^-20 per point)
 POINTS = 1024     # grid points over the support
 PER_BRANCH = 12   # fewest grid points per monotone branch of any circuit used
+MAX_POINTS = 1 << 20
 
 
 def _loglik(n, m, h, t):
@@ -46,17 +47,27 @@ class GridPosterior:
     so masses stay right on the non-uniform grid.
     """
 
-    def __init__(self, points: int = POINTS):
+    def __init__(self, points: int = POINTS, low: float = 0.0, high: float = 1.0):
+        if not 0.0 <= low < high <= 1.0:
+            raise ValueError(f"need 0 <= low < high <= 1, got {low}, {high}")
         self.points = int(points)
         self.counts: dict[int, list[int]] = defaultdict(lambda: [0, 0])
-        self._build([(0.0, 1.0)])
+        self._build([(float(low), float(high))])
+
+    @classmethod
+    def from_records(cls, records, low: float = 0.0, high: float = 1.0, points: int = POINTS):
+        """Posterior restricted to [low, high] (a window known to hold t) given records."""
+        post = cls(points, low, high)
+        for k, shots, ones in records:
+            post.add(k, shots, ones)
+        return post
 
     # -- grid -------------------------------------------------------------------------
-    def _build(self, windows) -> None:
+    def _build(self, windows, points: int | None = None) -> None:
         total = sum(hi - lo for lo, hi in windows)
-        ts, cells, edges = [], [], []
+        ts, cells = [], []
         for lo, hi in windows:
-            count = max(32, int(round(self.points * (hi - lo) / total)))
+            count = max(32, int(round((points or self.points) * (hi - lo) / total)))
             ts.append(np.linspace(lo, hi, count))
             cells.append(np.full(count, (hi - lo) / (count - 1)))
         self.windows = list(windows)
@@ -102,11 +113,18 @@ class GridPosterior:
         old = sum(hi - lo for lo, hi in self.windows)
         new = sum(hi - lo for lo, hi in windows)
         if new < old / 4 and new > 0:
-            self._build(windows)
+            # Keep every circuit so far resolved on the smaller grid too.
+            needed = 1.1 * PER_BRANCH * max(self.counts) * new + 32 * len(windows)
+            self._build(windows, int(min(max(self.points, needed), MAX_POINTS)))
 
     # -- data -------------------------------------------------------------------------
     def add(self, k: int, shots: int, ones: int) -> None:
         n = 2 * int(k) + 1
+        if n > self.max_n():
+            # A circuit finer than the grid (non-adaptive schedules): refine the windows
+            # so each of its branches still gets PER_BRANCH points.
+            scale = n / max(self.max_n(), 1)
+            self._build(self.windows, int(min(self.t.size * scale * 1.1 + 64, MAX_POINTS)))
         entry = self.counts[n]
         entry[0] += int(shots)
         entry[1] += int(ones)
@@ -156,3 +174,17 @@ class GridPosterior:
         with np.errstate(divide="ignore", invalid="ignore"):
             gain = np.where(p1 > 1e-300, s1 * s1 / p1, 0.0) + np.where(p0 > 1e-300, (mu - s1) ** 2 / p0, 0.0)
         return second - gain
+
+
+SMALL_BUDGET = 300  # below this, fixed few-shot schedules (MLAE, FAE) under-cover at a ≈ 1/2
+
+
+def small_budget_interval(log, confidence: float) -> tuple[float, float]:
+    """The posterior interval at a tenth of the miss rate: the widening for small budgets."""
+    return GridPosterior.from_records(log.records).hpd(1 - (1 - confidence) / 10)
+
+
+def small_budget_note(name: str, calls: int, confidence: float) -> str:
+    return (f"{name}: only {calls} oracle calls (< {SMALL_BUDGET}); interval widened to the "
+            f"{1 - (1 - confidence) / 10:.1%} posterior level, since this schedule's "
+            f"{confidence:.0%} interval under-covers at such budgets")

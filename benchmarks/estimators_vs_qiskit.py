@@ -1,0 +1,217 @@
+"""Soundness, calibration and efficiency of the estimators, qrmc against qiskit-algorithms.
+
+    python benchmarks/estimators_vs_qiskit.py --json docs/data/estimators_vs_qiskit.json \
+        [--seeds 300] [--estimators bae,iqae,mlae,fae] [--qiskit] [--quick]
+
+For every estimator, amplitude a and budget (max_oracle_calls N, or epsilon) it runs
+`--seeds` seeded exact samplers (`ExactSampler`) and reports
+- coverage: fraction of runs whose interval holds a (nominal 0.95);
+- C = RMSE·N/sqrt(a(1−a)) with N the mean true oracle calls Σ shots·(2k+1);
+- worst: the largest |error|·N/sqrt(a(1−a)) over the seeds (alias tails);
+- calibration: mean half-width / RMSE (1.96 for a calibrated 95% interval).
+With `--qiskit` (needs the `bench` extra: qiskit-algorithms) the same one-qubit A,
+Ry(2θ)|0>, goes through qiskit-algorithms' IQAE, MLAE and FAE with a seeded
+StatevectorSampler; their N is the true call count (qiskit reports Σ shots·k for IQAE
+and MLAE), and qrmc's estimators are run at the same mean N in the same table.
+"""
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import math
+import platform
+import sys
+import time
+from multiprocessing import Pool
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from qrmc.estimators import Budget, ExactSampler, make_estimator  # noqa: E402
+
+AMPLITUDES = [0.0, 1e-4, 0.01, 0.05, 0.1, 0.3, 0.5, 0.7, 0.9, 1 - 1e-4, 1.0]
+BUDGETS = [100, 1000, 10_000, 100_000]
+EPSILONS = [0.1, 0.01, 0.001]
+
+
+def summarise(a: float, errors, calls, covered, half_widths) -> dict:
+    """Coverage, RMSE, C, worst error and calibration of one (estimator, a, budget) point."""
+    errors = np.asarray(errors, dtype=float)
+    rmse = float(np.sqrt(np.mean(errors ** 2)))
+    mean_calls = float(np.mean(calls))
+    spread = math.sqrt(a * (1 - a))
+    out = {
+        "runs": int(errors.size),
+        "mean_calls": mean_calls,
+        "rmse": rmse,
+        "bias": float(np.mean(errors)),
+        "coverage": float(np.mean(covered)),
+        "worst_abs_error": float(np.max(np.abs(errors))),
+        "mean_half_width": float(np.mean(half_widths)),
+        "calibration": float(np.mean(half_widths) / rmse) if rmse > 0 else None,
+        "C": None,
+        "worst_sigma_per_N": None,
+    }
+    if spread > 0:
+        out["C"] = rmse * mean_calls / spread
+        out["worst_sigma_per_N"] = out["worst_abs_error"] * mean_calls / spread
+    return out
+
+
+def qrmc_point(task) -> dict:
+    name, a, kind, value, seeds = task
+    estimator = make_estimator(name)
+    budget = Budget(max_oracle_calls=int(value)) if kind == "calls" else Budget(epsilon=value)
+    errors, calls, covered, widths, notes = [], [], [], [], 0
+    for seed in range(seeds):
+        est = estimator.estimate(ExactSampler(a, np.random.SeedSequence([seed, 20261216])), budget)
+        errors.append(est.value - a)
+        calls.append(est.oracle_calls)
+        covered.append(est.ci_low <= a <= est.ci_high)
+        widths.append(est.half_width)
+        notes += bool(getattr(est, "notes", ()))
+    point = summarise(a, errors, calls, covered, widths)
+    point.update({"estimator": name, "a": a, kind: value, "runs_with_notes": notes})
+    if kind == "epsilon":
+        point["hit_epsilon"] = float(np.mean(np.array(widths) <= value * (1 + 1e-9)))
+    return point
+
+
+# --------------------------------------------------------------------------- qiskit
+def _qiskit_problem(a: float):
+    from qiskit import QuantumCircuit
+    from qiskit_algorithms import EstimationProblem
+
+    prep = QuantumCircuit(1)
+    prep.ry(2 * math.atan2(math.sqrt(a), math.sqrt(1 - a)), 0)
+    return EstimationProblem(state_preparation=prep, objective_qubits=[0])
+
+
+def qiskit_point(task) -> dict:
+    """qiskit-algorithms 0.4 on the one-qubit A; N is the true Σ shots·(2k+1)."""
+    method, a, setting, seeds = task
+    from qiskit.primitives import StatevectorSampler
+    from qiskit_algorithms import (FasterAmplitudeEstimation, IterativeAmplitudeEstimation,
+                                   MaximumLikelihoodAmplitudeEstimation)
+
+    problem = _qiskit_problem(a)
+    errors, calls, covered, widths = [], [], [], []
+    for seed in range(seeds):
+        if method == "qiskit-iqae":
+            sampler = StatevectorSampler(default_shots=100, seed=seed)
+            algo = IterativeAmplitudeEstimation(epsilon_target=setting, alpha=0.05, sampler=sampler)
+            res = algo.estimate(problem)
+            n = 100 * sum(2 * k + 1 for k in res.powers)
+            low, high = res.confidence_interval
+        elif method == "qiskit-mlae":
+            sampler = StatevectorSampler(default_shots=100, seed=seed)
+            algo = MaximumLikelihoodAmplitudeEstimation(evaluation_schedule=int(setting), sampler=sampler,
+                                                        minimizer=_grid_minimizer)
+            res = algo.estimate(problem)
+            n = 100 * sum(2 * k + 1 for k in res.evaluation_schedule)
+            low, high = algo.compute_confidence_interval(res, alpha=0.05, kind="likelihood_ratio")
+        else:
+            sampler = StatevectorSampler(seed=seed)
+            algo = FasterAmplitudeEstimation(delta=0.05, maxiter=int(setting), sampler=sampler)
+            res = algo.estimate(problem)
+            n = res.num_oracle_queries
+            low, high = res.confidence_interval
+        errors.append(res.estimation - a)
+        calls.append(n)
+        covered.append(low <= a <= high)
+        widths.append((high - low) / 2)
+    point = summarise(a, errors, calls, covered, widths)
+    point.update({"estimator": method, "a": a, "setting": setting})
+    return point
+
+
+def _grid_minimizer(fun, bounds):
+    """qiskit MLAE's default brute-force grid is slow at 7 levels: 5,000 points (> 70 per
+    likelihood period at k = 64) and a bounded Brent step around the best one."""
+    from scipy.optimize import minimize_scalar
+
+    (lo, hi), = bounds
+    grid = np.linspace(lo, hi, 5000)
+    values = [fun(x) for x in grid]
+    i = int(np.argmin(values))
+    left, right = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
+    res = minimize_scalar(fun, bounds=(left, right), method="bounded")
+    return float(res.x) if res.fun <= values[i] else float(grid[i])
+
+
+QISKIT_SETTINGS = {  # roughly 10³, 10⁴ and 10⁵ true calls at a = 0.3
+    "qiskit-iqae": [0.01, 1e-3],
+    "qiskit-mlae": [4, 6],
+    "qiskit-fae": [2, 3],
+}
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--json", default="docs/data/estimators_vs_qiskit.json")
+    parser.add_argument("--seeds", type=int, default=300)
+    parser.add_argument("--estimators", default="bae,iqae,mlae,fae")
+    parser.add_argument("--amplitudes", default=",".join(map(repr, AMPLITUDES)))
+    parser.add_argument("--budgets", default=",".join(map(str, BUDGETS)))
+    parser.add_argument("--epsilons", default=",".join(map(str, EPSILONS)))
+    parser.add_argument("--qiskit", action="store_true", help="also run qiskit-algorithms (bench extra)")
+    parser.add_argument("--qiskit-seeds", type=int, default=50)
+    parser.add_argument("--qiskit-a", default="0.3,0.5")
+    parser.add_argument("--jobs", type=int, default=2)
+    args = parser.parse_args(argv)
+
+    names = [s for s in args.estimators.split(",") if s]
+    amplitudes = [float(x) for x in args.amplitudes.split(",") if x]
+    budgets = [int(float(x)) for x in args.budgets.split(",") if x]
+    epsilons = [float(x) for x in args.epsilons.split(",") if x]
+    tasks = [(n, a, "calls", b, args.seeds) for n in names for a in amplitudes for b in budgets]
+    tasks += [(n, a, "epsilon", e, args.seeds) for n in names for a in amplitudes for e in epsilons]
+    tasks.sort(key=lambda t: -(t[3] if t[2] == "calls" else 0.3 / t[3]))
+    qtasks = []
+    if args.qiskit:
+        qtasks = [(m, float(a), s, args.qiskit_seeds) for m, settings in QISKIT_SETTINGS.items()
+                  for a in args.qiskit_a.split(",") for s in settings]
+
+    start = time.time()
+    with Pool(args.jobs) as pool:
+        points = pool.map(qrmc_point, tasks, chunksize=1)
+        qpoints = pool.map(qiskit_point, qtasks, chunksize=1) if qtasks else []
+    elapsed = time.time() - start
+    if qpoints:  # qrmc at the same mean N as each qiskit point
+        same = [(n, q["a"], "calls", int(round(q["mean_calls"])), args.qiskit_seeds)
+                for q in qpoints for n in names]
+        with Pool(args.jobs) as pool:
+            matched = pool.map(qrmc_point, same, chunksize=1)
+        for q, i in zip(qpoints, range(0, len(matched), len(names))):
+            q["qrmc_same_N"] = matched[i:i + len(names)]
+        elapsed = time.time() - start
+
+    report = {
+        "command": " ".join([Path(sys.argv[0]).as_posix()] + (argv if argv is not None else sys.argv[1:])),
+        "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "machine": f"{platform.machine()}, {platform.system()}, python {platform.python_version()}, "
+                   f"numpy {np.__version__}",
+        "elapsed_s": round(elapsed, 1),
+        "seeds": args.seeds,
+        "points": sorted(points, key=lambda p: (p["estimator"], "epsilon" in p, p["a"], p.get("calls", 0))),
+        "qiskit": qpoints,
+    }
+    Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.json).write_text(json.dumps(report, indent=1) + "\n")
+
+    def fmt(x, spec):
+        return "—" if x is None else format(x, spec)
+
+    print(f"{'estimator':12} {'a':>8} {'budget':>9} {'N':>9} {'cover':>6} {'C':>6} {'worst':>7} {'hw/RMSE':>7}")
+    for p in report["points"] + [r for q in qpoints for r in [q] + q["qrmc_same_N"]]:
+        budget = p.get("calls", p.get("epsilon", p.get("setting")))
+        print(f"{p['estimator']:12} {p['a']:8.4g} {budget:9.4g} {p['mean_calls']:9.0f} {p['coverage']:6.3f} "
+              f"{fmt(p['C'], '6.2f')} {fmt(p['worst_sigma_per_N'], '7.1f')} {fmt(p['calibration'], '7.2f')}")
+    print(f"{len(tasks) + len(qtasks)} points in {elapsed:.0f} s; wrote {args.json}")
+
+
+if __name__ == "__main__":
+    main()
