@@ -20,7 +20,7 @@ __all__ = ["GridPosterior", "SMALL_BUDGET", "small_budget_interval", "small_budg
 
 DROP = 20.0       # log-posterior drop that bounds the support (mass e^-20 per point)
 POINTS = 1024     # grid points over the support
-PER_BRANCH = 12   # fewest grid points per monotone branch of any circuit used
+PER_BRANCH = 24   # fewest grid points per monotone branch of any circuit used
 MAX_POINTS = 1 << 20
 
 
