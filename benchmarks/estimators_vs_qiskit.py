@@ -142,9 +142,9 @@ def _grid_minimizer(fun, bounds):
     return float(res.x) if res.fun <= values[i] else float(grid[i])
 
 
-QISKIT_SETTINGS = {  # roughly 10³, 10⁴ and 10⁵ true calls at a = 0.3
+QISKIT_SETTINGS = {  # 10³–10⁵ true calls; MLAE past 5 levels takes minutes per run
     "qiskit-iqae": [0.01, 1e-3],
-    "qiskit-mlae": [4, 6],
+    "qiskit-mlae": [4, 5],
     "qiskit-fae": [2, 3],
 }
 
