@@ -60,9 +60,10 @@ def _print_stats(stats: dict, out) -> None:
 @click.option("-o", "--out", "out_dir", type=click.Path(file_okay=False),
               help="Output folder (default qasm_out/<scene name>/).")
 @click.option("--profile", type=click.Choice(["compact", "portable"]), default="portable", show_default=True,
-              help="compact keeps ctrl @ modifiers; portable decomposes to U and cx.")
-@click.option("--target", type=click.Choice(["openqasm", "braket"]), default="openqasm", show_default=True,
-              help="braket: Amazon Braket's built-in gate names, no stdgates include.")
+              help="compact keeps ctrl @ modifiers; portable decomposes to u3 and cx.")
+@click.option("--target", type=click.Choice(["openqasm", "braket", "qasm2"]), default="openqasm",
+              show_default=True, help="openqasm: OpenQASM 3 + stdgates.inc; braket: Amazon Braket's built-in "
+              "gate names, no include; qasm2: OpenQASM 2.0 + qelib1.inc (docs/providers.md).")
 @click.option("--json", "as_json", is_flag=True, help="Print the statistics as JSON.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def compile_cmd(scene, out_dir, profile, target, as_json, quiet):
@@ -183,9 +184,11 @@ def run_cmd(folder, mode, estimator, epsilon, max_oracle_calls, confidence, seed
 @click.option("-o", "--out", "out_dir", type=click.Path(file_okay=False), default=None,
               help="Output folder (default FOLDER/grover/).")
 @click.option("--profile", type=click.Choice(["compact", "portable"]), default="portable", show_default=True)
+@click.option("--target", type=click.Choice(["openqasm", "braket", "qasm2"]), default=None,
+              help="Dialect of the files (default: the compile folder's target).")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
-def grover_cmd(folder, powers, out_dir, profile, quiet):
-    """Write Q^k A for every oracle in FOLDER as OpenQASM 3, to run on any provider.
+def grover_cmd(folder, powers, out_dir, profile, target, quiet):
+    """Write Q^k A for every oracle in FOLDER as OpenQASM (3, or 2 with --target qasm2) for a provider.
 
     Q = A S0 A^dagger S_chi; each file measures the objective into c[0]. Feed the counts back with
     `qrmc estimate` (docs/providers.md gives the counts format).
@@ -202,7 +205,7 @@ def grover_cmd(folder, powers, out_dir, profile, quiet):
     out_dir = out_dir or os.path.join(folder, "grover")
     bar = TqdmProgress("writing", enabled=not quiet)
     try:
-        doc = write_grover_powers(folder, powers, out_dir, profile=profile, progress=bar)
+        doc = write_grover_powers(folder, powers, out_dir, profile=profile, target=target, progress=bar)
     finally:
         bar.close()
     click.echo(f"wrote {len(doc['files'])} circuits (powers {doc['powers']}) to {out_dir}/ with grover.json")

@@ -11,7 +11,7 @@ from qrmc.compile.emission import file_entry, file_header, manifest_document
 from qrmc.compile.circuit.assemble import assemble
 from qrmc.qasm import emit_qasm, for_profile
 from qrmc.qasm.profiles import PROFILES
-from qrmc.qasm.targets import TARGETS
+from qrmc.qasm.targets import TARGETS, needs_portable
 from qrmc.errors import InputError
 from qrmc.files.atomic import sha256_file, sha256_text, staged_directory, write_json_atomic, write_text_atomic
 from qrmc.files.manifest import CHANNELS, MANIFEST_NAME, STATS_NAME
@@ -47,9 +47,9 @@ def compile_scene(scene_path, out_dir=None, *, profile: str = "portable", target
         raise InputError(f"unknown profile '{profile}'; expected one of {', '.join(PROFILES)}", field="--profile")
     if target not in TARGETS:
         raise InputError(f"unknown target '{target}'; expected one of {', '.join(TARGETS)}", field="--target")
-    if target == "braket" and profile != "portable":
-        raise InputError("the braket target needs the portable profile (Braket's simulator mis-applies "
-                         "ctrl @ on non-adjacent qubits)", field="--profile")
+    if needs_portable(target) and profile != "portable":
+        raise InputError(f"the {target} target needs the portable profile ({target} files take no gate "
+                         "modifiers)", field="--profile")
     manager = PassManager(passes)
     start = time.perf_counter()
     scene = load_scene(scene_path)

@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import os
 
+from qrmc.errors import InputError
 from qrmc.qasm import emit_qasm, for_profile
+from qrmc.qasm.profiles import PROFILES
+from qrmc.qasm.targets import TARGETS, needs_portable
 from qrmc.files.atomic import staged_directory, write_json_atomic, write_text_atomic
 from .grover import grover_power
 from .oracle_files import load_oracle, read_oracles
@@ -14,13 +17,20 @@ __all__ = ["write_grover_powers", "GROVER_MANIFEST"]
 GROVER_MANIFEST = "grover.json"
 
 
-def write_grover_powers(folder, powers, out_dir, *, profile: str = "portable", progress=None) -> dict:
+def write_grover_powers(folder, powers, out_dir, *, profile: str = "portable", target: str | None = None,
+                        progress=None) -> dict:
+    """target None: the compile folder's own target."""
     manifest, entries = read_oracles(folder)
-    target = manifest.get("target", "openqasm")
+    target = target or manifest.get("target", "openqasm")
     powers = sorted(set(int(k) for k in powers))
     if not powers or powers[0] < 0:
-        from qrmc.errors import InputError
         raise InputError("expected Grover powers k >= 0", field="--powers")
+    if target not in TARGETS:
+        raise InputError(f"unknown target '{target}'; expected one of {', '.join(TARGETS)}", field="--target")
+    if profile not in PROFILES:
+        raise InputError(f"unknown profile '{profile}'; expected one of {', '.join(PROFILES)}", field="--profile")
+    if needs_portable(target) and profile != "portable":
+        raise InputError(f"the {target} target needs the portable profile", field="--profile")
     if progress is not None:
         progress.start(len(entries) * len(powers))
     listing = []

@@ -1,0 +1,162 @@
+"""Independent consumers of emitted QASM: each reads a file with its own reader and returns the exact
+Pr(objective = 1) from its own simulator (or, for translators without one, from Qiskit's Statevector of
+what the translator wrote back)."""
+
+from __future__ import annotations
+
+import math
+import re
+import warnings
+
+import numpy as np
+
+__all__ = ["CONSUMERS", "FAMILIES", "installed", "probability_one", "strip_measure"]
+
+# which consumers read which target, by design (docs/providers.md)
+FAMILIES = {
+    "openqasm": ("qiskit-qasm3-import", "qiskit-rust", "aer", "pyqasm", "mqt-core", "cirq"),
+    "braket": ("braket-local", "pyqasm"),
+    "qasm2": ("qiskit-qasm2", "pytket", "mqt-core", "cirq", "pyqasm"),
+}
+CONSUMERS = sorted({c for cs in FAMILIES.values() for c in cs})
+_MODULE = {"qiskit-qasm3-import": "qiskit_qasm3_import", "qiskit-rust": "qiskit", "aer": "qiskit_aer",
+           "pyqasm": "pyqasm", "mqt-core": "mqt.ddsim", "cirq": "cirq.contrib.qasm_import",
+           "braket-local": "braket.default_simulator", "qiskit-qasm2": "qiskit", "pytket": "pytket.qasm"}
+
+
+def module_of(consumer: str) -> str:
+    return _MODULE[consumer]
+
+
+def installed(consumer: str) -> bool:
+    import importlib
+    try:
+        importlib.import_module(_MODULE[consumer])
+    except ImportError:
+        return False
+    return True
+
+
+def strip_measure(text: str) -> str:
+    """The program without its classical bit and final measurement (exact-probability runs)."""
+    keep = [l for l in text.splitlines()
+            if "measure" not in l and not l.startswith("bit[") and not l.startswith("creg ")]
+    return "\n".join(keep) + "\n"
+
+
+def _p1_little_endian(probs, objective: int) -> float:
+    idx = np.arange(len(probs))
+    return float(np.asarray(probs)[(idx >> objective) & 1 == 1].sum())
+
+
+def _p1_big_endian(probs, objective: int, n: int) -> float:
+    idx = np.arange(len(probs))
+    return float(np.asarray(probs)[(idx >> (n - 1 - objective)) & 1 == 1].sum())
+
+
+def _qiskit_p1(qc, objective):
+    from qiskit.quantum_info import Statevector
+    qc = qc.remove_final_measurements(inplace=False)
+    return _p1_little_endian(Statevector(qc).probabilities(), objective)
+
+
+def _aer_p1(qc, objective):
+    from qiskit import transpile
+    from qiskit_aer import AerSimulator
+    sim = AerSimulator(method="statevector", max_parallel_threads=1)
+    qc = qc.remove_final_measurements(inplace=False)
+    qc = transpile(qc, sim, optimization_level=0)
+    qc.save_probabilities()
+    return _p1_little_endian(sim.run(qc).result().data()["probabilities"], objective)
+
+
+def _braket_names_to_stdgates(text):
+    from qrmc.qasm.reader import braket_to_openqasm
+    return braket_to_openqasm(text)
+
+
+def probability_one(consumer: str, text: str, objective: int, target: str) -> float:
+    """Pr(objective = 1) of the program `text` (target's dialect) as `consumer` reads and runs it."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return _RUN[consumer](text, objective, target)
+
+
+def _run_qiskit_py(text, objective, target):
+    import openqasm3, qiskit_qasm3_import
+    return _qiskit_p1(qiskit_qasm3_import.convert(openqasm3.parse(text)), objective)
+
+
+def _run_qiskit_rust(text, objective, target):
+    import qiskit.qasm3
+    return _qiskit_p1(qiskit.qasm3.loads_experimental(text), objective)
+
+
+def _run_aer(text, objective, target):
+    import qiskit.qasm3
+    return _aer_p1(qiskit.qasm3.loads(text), objective)
+
+
+def _run_pyqasm(text, objective, target):
+    import pyqasm
+    module = pyqasm.loads(strip_measure(text))
+    module.unroll()
+    out = pyqasm.dumps(module)
+    if target == "qasm2" or out.lstrip().startswith("OPENQASM 2"):
+        import qiskit.qasm2
+        qc = qiskit.qasm2.loads(out, custom_instructions=qiskit.qasm2.LEGACY_CUSTOM_INSTRUCTIONS)
+    else:
+        import qiskit.qasm3
+        if target == "braket":  # pyqasm keeps Braket's names; rename for Qiskit's reader
+            out = _braket_names_to_stdgates(out.replace('include "stdgates.inc";\n', ""))
+        qc = qiskit.qasm3.loads(out)
+    return _qiskit_p1(qc, objective)
+
+
+def _run_mqt(text, objective, target):
+    from mqt.core import load
+    from mqt.ddsim import CircuitSimulator
+    qc = load(strip_measure(text))
+    sim = CircuitSimulator(qc)
+    sim.simulate(0)
+    vec = np.asarray(sim.get_constructed_dd().get_vector(), dtype=complex)
+    return _p1_little_endian(np.abs(vec) ** 2, objective)
+
+
+def _run_cirq(text, objective, target):
+    import cirq
+    from cirq.contrib.qasm_import import circuit_from_qasm
+    circuit = circuit_from_qasm(strip_measure(text))
+    n = int(re.search(r"(?:qubit\[|qreg q\[)(\d+)\]", text).group(1))
+    order = [cirq.NamedQubit(f"q_{i}") for i in range(n)]
+    state = cirq.final_state_vector(circuit, qubit_order=order, dtype=np.complex128,
+                                    ignore_terminal_measurements=True)
+    return _p1_big_endian(np.abs(state) ** 2, objective, n)
+
+
+def _run_braket(text, objective, target):
+    from braket.default_simulator import StateVectorSimulator
+    from braket.ir.openqasm import Program
+    source = strip_measure(text) + "#pragma braket result probability\n"
+    res = StateVectorSimulator().run(Program(source=source), shots=0)
+    probs = np.asarray(res.resultTypes[0].value)
+    n = int(round(math.log2(len(probs))))
+    return _p1_big_endian(probs, objective, n)  # Braket: q[0] is the top bit
+
+
+def _run_qiskit_qasm2(text, objective, target):
+    import qiskit.qasm2
+    return _qiskit_p1(qiskit.qasm2.loads(text, custom_instructions=qiskit.qasm2.LEGACY_CUSTOM_INSTRUCTIONS),
+                      objective)
+
+
+def _run_pytket(text, objective, target):
+    from pytket.qasm import circuit_from_qasm_str
+    circ = circuit_from_qasm_str(strip_measure(text))
+    state = circ.get_statevector()  # ILO-BE: q[0] is the top bit
+    return _p1_big_endian(np.abs(state) ** 2, objective, circ.n_qubits)
+
+
+_RUN = {"qiskit-qasm3-import": _run_qiskit_py, "qiskit-rust": _run_qiskit_rust, "aer": _run_aer,
+        "pyqasm": _run_pyqasm, "mqt-core": _run_mqt, "cirq": _run_cirq, "braket-local": _run_braket,
+        "qiskit-qasm2": _run_qiskit_qasm2, "pytket": _run_pytket}
