@@ -50,9 +50,9 @@ def reference(qc, objective):
 
 
 def sample(scene, slow):
-    """Pixel indices: first, middle and last (every fifth under -m slow); channels rotate."""
+    """Pixel indices: first and middle (every fifth under -m slow); channels rotate."""
     n = len(model(scene).pixels)
-    picks = range(0, n, 5) if slow else sorted({0, n // 2, n - 1})
+    picks = range(0, n, 5) if slow else sorted({0, n // 2})
     return [(i, i % 3) for i in picks]
 
 

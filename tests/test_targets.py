@@ -153,3 +153,32 @@ def test_grover_refuses_compact_on_braket(tiny_compact, tmp_path):
     r = CliRunner().invoke(cli, ["grover", tiny_compact.out_dir, "-k", "1", "--target", "braket",
                                  "--profile", "compact", "-o", str(tmp_path / "g")])
     assert r.exit_code == 2 and "portable" in r.output and not (tmp_path / "g").exists()
+
+
+def test_why_compact_and_portable_differ_as_unitaries():
+    """mirror2d px_1_0_r (docs/circuits.md): the portable transpile uses qubits known to start in |0> as
+    clean auxiliaries, so the files agree on A|0...0> but not on every input; without that assumption
+    (qubits_initially_zero=False) the portable circuit is the compact unitary up to global phase."""
+    from qiskit import transpile
+    from test_consumers import model, oracle_circuit
+    index = next(i for i, p in enumerate(model("mirror2d").pixels) if tuple(p.cell) == (1, 0))
+    qc, _ = oracle_circuit("mirror2d", index, 0)
+    compact = for_profile(qc, "compact")
+    portable = for_profile(qc, "portable")
+    assumption_free = transpile(qc, basis_gates=["cx", "u"], optimization_level=1, qubits_initially_zero=False)
+    for circ in (portable, assumption_free):
+        circ.global_phase = 0  # the files carry no global phase
+    n = qc.num_qubits
+    inputs = [0] + [int(x) for x in np.random.default_rng(3).integers(1, 1 << n, size=24)]
+
+    def column(circ, x):
+        return Statevector.from_int(x, 1 << n).evolve(circ).data
+
+    def same_up_to_phase(a, b):
+        return abs(abs(np.vdot(a, b)) - 1) < 1e-9
+
+    assert same_up_to_phase(column(compact, 0), column(portable, 0))  # A|0...0> agrees
+    assert not all(same_up_to_phase(column(compact, x), column(portable, x)) for x in inputs)
+    phase = np.vdot(column(assumption_free, 0), column(compact, 0))
+    for x in inputs:
+        assert np.allclose(column(assumption_free, x) * phase, column(compact, x), atol=1e-9)

@@ -82,9 +82,17 @@ def probability_one(consumer: str, text: str, objective: int, target: str) -> fl
         return _RUN[consumer](text, objective, target)
 
 
+def _python_reader(text):
+    """qiskit.qasm3.loads is openqasm3.parse + qiskit_qasm3_import.convert; openqasm3's full-LL parse
+    takes minutes on a large oracle in Python, so parse with qrmc's SLL path, which
+    tests/test_reader.py checks builds the identical AST."""
+    import qiskit_qasm3_import
+    from qrmc.qasm.reader import parse_program
+    return qiskit_qasm3_import.convert(parse_program(text))
+
+
 def _run_qiskit_py(text, objective, target):
-    import openqasm3, qiskit_qasm3_import
-    return _qiskit_p1(qiskit_qasm3_import.convert(openqasm3.parse(text)), objective)
+    return _qiskit_p1(_python_reader(text), objective)
 
 
 def _run_qiskit_rust(text, objective, target):
@@ -93,8 +101,7 @@ def _run_qiskit_rust(text, objective, target):
 
 
 def _run_aer(text, objective, target):
-    import qiskit.qasm3
-    return _aer_p1(qiskit.qasm3.loads(text), objective)
+    return _aer_p1(_python_reader(text), objective)
 
 
 def _run_pyqasm(text, objective, target):
