@@ -45,11 +45,13 @@ def main():
     for label, tree in (("base", os.path.abspath(args.base)), ("this", HERE)):
         folder = os.path.join(work, label)
         scene = os.path.join(tree, args.scene)
+        out[f"{label}_load_before"] = round(os.getloadavg()[0], 1)
         out[f"{label}_compile_s"] = qrmc(tree, "compile", scene, "-o", folder, "--quiet")
         out[f"{label}_run_s"] = qrmc(tree, "run", folder, "--mode", "exact", "--workers", args.workers,
                                      "--epsilon", args.epsilon, "--seed", "0", "--quiet", "-o",
                                      os.path.join(folder, "run"))
         out[f"{label}_estimates"] = estimates(os.path.join(folder, "run"))
+    out["load_after"] = round(os.getloadavg()[0], 1)
     base, this = out.pop("base_estimates"), out.pop("this_estimates")
     out["identical_estimates"] = base == this
     out["estimates"] = len(this)

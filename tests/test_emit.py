@@ -156,7 +156,7 @@ def test_angles_round_trip_exactly(mirror):
     qc = decompose_cx_u(lower(optimize(assemble(m, pixel, "rgb".index(entry["channel"])))))
     ours = [float(p) for inst in qc.data for p in inst.operation.params]
     text = open(path).read()
-    printed = [float(x) * (-1 if neg else 1) for stmt in re.findall(r"^U\((.*?)\)", text, re.M)
+    printed = [float(x) * (-1 if neg else 1) for stmt in re.findall(r"^u3\((.*?)\)", text, re.M)
                for neg, x in (((a.strip().startswith("-")), a.strip().lstrip("-")) for a in stmt.split(","))]
     assert len(printed) == len(ours) and printed == ours  # bit-for-bit equal floats
     imported = load_qasm_circuit(path)
