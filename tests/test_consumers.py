@@ -49,10 +49,14 @@ def reference(qc, objective):
     return float(probs[(idx >> objective) & 1 == 1].sum())
 
 
-def sample(scene, slow):
-    """Pixel indices: first and middle (every fifth under -m slow); channels rotate."""
+SLOW_READERS = {"pyqasm", "cirq"}  # pure-Python unrollers: a minute on a large oracle
+
+
+def sample(scene, slow, consumer=None):
+    """Pixel indices: first and middle (first only for slow readers; every fifth under -m slow);
+    channels rotate."""
     n = len(model(scene).pixels)
-    picks = range(0, n, 5) if slow else sorted({0, n // 2})
+    picks = range(0, n, 5) if slow else ([0] if consumer in SLOW_READERS else sorted({0, n // 2}))
     return [(i, i % 3) for i in picks]
 
 
@@ -87,7 +91,7 @@ def check(profile, target, consumer, items):
 @pytest.mark.parametrize("profile,target,consumer,scene,slow", cases(False) + cases(True))
 def test_oracles_on_every_consumer_of_the_family(profile, target, consumer, scene, slow):
     check(profile, target, consumer,
-          [emitted(scene, i, c, profile, target) for i, c in sample(scene, slow)])
+          [emitted(scene, i, c, profile, target) for i, c in sample(scene, slow, consumer)])
 
 
 @pytest.mark.parametrize("profile,target", list(PROFILE_FAMILY))
