@@ -52,12 +52,18 @@ def reference(qc, objective):
 SLOW_READERS = {"pyqasm", "cirq"}  # pure-Python unrollers: a minute on a large oracle
 
 
+def first_nontrivial(scene):
+    return next(i for i in range(len(model(scene).pixels)) if oracle_circuit(scene, i, 0)[0].size())
+
+
 def sample(scene, slow, consumer=None):
-    """Pixel indices: first and middle (first only for slow readers; every fifth under -m slow);
-    channels rotate."""
+    """(pixel index, channel): the first pixel with a non-empty oracle (red), and the middle pixel (green;
+    may be trivially zero) but not for slow readers; every fifth pixel under -m slow, channels rotating."""
     n = len(model(scene).pixels)
-    picks = range(0, n, 5) if slow else ([0] if consumer in SLOW_READERS else sorted({0, n // 2}))
-    return [(i, i % 3) for i in picks]
+    if slow:
+        return [(i, i % 3) for i in range(0, n, 5)]
+    picks = [(first_nontrivial(scene), 0)]
+    return picks if consumer in SLOW_READERS else picks + [(n // 2, 1)]
 
 
 def emitted(scene, index, channel, profile, target, k=None):
@@ -97,7 +103,7 @@ def test_oracles_on_every_consumer_of_the_family(profile, target, consumer, scen
 @pytest.mark.parametrize("profile,target", list(PROFILE_FAMILY))
 def test_grover_powers_on_every_consumer_of_the_family(profile, target):
     """Q^k A of tiny2d's smallest non-trivial oracle, k = 1, 2: sin^2((2k+1) theta) on every consumer."""
-    index = next(i for i in range(len(model("tiny2d").pixels)) if oracle_circuit("tiny2d", i, 0)[0].size())
+    index = first_nontrivial("tiny2d")
     a = reference(*oracle_circuit("tiny2d", index, 0))
     theta = math.asin(math.sqrt(a))
     items = [emitted("tiny2d", index, 0, profile, target, k=k) for k in (1, 2)]

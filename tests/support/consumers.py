@@ -10,7 +10,7 @@ import warnings
 
 import numpy as np
 
-__all__ = ["CONSUMERS", "FAMILIES", "installed", "probability_one", "strip_measure"]
+__all__ = ["CONSUMERS", "FAMILIES", "installed", "module_of", "probability_one", "strip_measure"]
 
 # which consumers read which target, by design (docs/providers.md)
 FAMILIES = {
