@@ -131,13 +131,23 @@ def stats_cmd(folder, as_json):
               help="Circuit mode: run every Q^k A from |0...0> instead of continuing from the kept "
                    "statevector of a smaller k (same distribution, many times slower).")
 @click.option("--workers", type=int, default=1, show_default=True, help="Processes, one oracle each.")
+@click.option("--backend", type=click.Choice(["auto", "aer", "ddsim"]), default="auto", show_default=True,
+              help="Simulator: Qiskit Aer statevector, MQT DDSim decision diagrams, or auto (ddsim from "
+                   "a qubit count a benchmark set, docs/benchmarks.md).")
+@click.option("--device", type=click.Choice(["auto", "cpu", "gpu"]), default="auto", show_default=True,
+              help="Aer's device: auto takes a GPU where Aer reports one.")
+@click.option("--executor", type=click.Choice(["local", "dask"]), default="local", show_default=True,
+              help="local: this machine's process pool; dask: tasks on a Dask cluster (docs/distributed.md).")
+@click.option("--scheduler", default=None, metavar="ADDRESS",
+              help="Dask scheduler address (tcp://host:8786) for --executor dask; without it, a local cluster "
+                   "of --workers processes.")
 @click.option("-o", "--out", "out_dir", type=click.Path(file_okay=False), default=None,
               help="Results folder (default FOLDER/run/).")
 @click.option("--fresh", is_flag=True, help="Discard earlier results in the results folder.")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def run_cmd(folder, mode, estimator, epsilon, max_oracle_calls, confidence, seed, noise, from_scratch, workers,
-            out_dir, fresh, as_json, quiet):
+            backend, device, executor, scheduler, out_dir, fresh, as_json, quiet):
     """Simulate every oracle in FOLDER (a `qrmc compile` output) and estimate every pixel.
 
     Writes results.jsonl (one line per pixel and channel, appended as each finishes: a rerun resumes),
@@ -147,6 +157,8 @@ def run_cmd(folder, mode, estimator, epsilon, max_oracle_calls, confidence, seed
     Example:
       qrmc run qasm_out/room2d --estimator iqae --epsilon 0.005 --workers 2
       qrmc run qasm_out/room2d --mode circuit --epsilon 0.01 --workers 2
+      qrmc run qasm_out/room2d --backend ddsim
+      qrmc run qasm_out/room2d --executor dask --scheduler tcp://10.0.0.5:8786
     """
     from .progress import TqdmProgress
     from .run import RunSettings, run_folder
@@ -154,10 +166,12 @@ def run_cmd(folder, mode, estimator, epsilon, max_oracle_calls, confidence, seed
     if epsilon is None and max_oracle_calls is None:
         epsilon = 0.01
     settings = RunSettings(mode=mode, estimator=estimator, epsilon=epsilon, max_oracle_calls=max_oracle_calls,
-                           confidence=confidence, seed=seed, noise=noise, reuse_states=not from_scratch)
+                           confidence=confidence, seed=seed, noise=noise, reuse_states=not from_scratch,
+                           backend=backend, device=device)
     bar = TqdmProgress("estimating", enabled=not quiet and not as_json)
     try:
-        summary = run_folder(folder, settings, out_dir, workers=workers, fresh=fresh, progress=bar)
+        summary = run_folder(folder, settings, out_dir, workers=workers, fresh=fresh, progress=bar,
+                             executor=executor, scheduler=scheduler)
     finally:
         bar.close()
     recs = summary.records

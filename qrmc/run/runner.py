@@ -4,17 +4,18 @@ from __future__ import annotations
 
 import os
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 
 import numpy as np
 
 from qrmc.errors import InputError
 from .estimators import Budget, make_estimator
+from .executors import check_executor, make_executor
 from qrmc.files.atomic import write_json_atomic
 from .oracle_files import OracleEntry, load_oracle, read_oracles
 from .results import ResultLog, assemble_lightmap
 from .samplers import MODES, CircuitSampler, ExactSampler, GroverCircuits
+from .simulators import check_backend, choose_backend, make_simulator, worker_threads
 
 __all__ = ["RunSettings", "run_folder", "estimate_group", "RunSummary"]
 
@@ -29,6 +30,8 @@ class RunSettings:
     seed: int = 0
     noise: str | None = None  # path of an Aer noise model (JSON of NoiseModel.to_dict())
     reuse_states: bool = True  # circuit mode, noiseless: continue Q^k A from the kept Q^j A state
+    backend: str = "auto"  # aer | ddsim | auto (qrmc.run.simulators.select: by qubit count)
+    device: str = "auto"  # Aer's device: auto | cpu | gpu
 
     def to_dict(self) -> dict:
         return dict(self.__dict__)
@@ -43,7 +46,7 @@ class RunSummary:
     skipped: int
 
 
-_SIMULATORS: dict = {}  # one per noise model and process
+_SIMULATORS: dict = {}  # one per backend, noise model, device and thread count, per process
 
 
 def _load_noise(path):
@@ -57,17 +60,18 @@ def _load_noise(path):
         raise InputError(f"not an Aer noise model (NoiseModel.to_dict() JSON): {exc}", file=path) from None
 
 
-def _simulator(noise_path):
-    if noise_path not in _SIMULATORS:
-        from .simulators import AerSimulatorBackend
+def _simulator(noise_path, backend="aer", device="auto"):
+    key = (noise_path, backend, device, worker_threads())
+    if key not in _SIMULATORS:
         noise = _load_noise(noise_path) if noise_path else None
-        _SIMULATORS[noise_path] = AerSimulatorBackend(noise_model=noise)
-    return _SIMULATORS[noise_path]
+        _SIMULATORS[key] = make_simulator(backend, noise_model=noise, device=device, threads=key[3])
+    return _SIMULATORS[key]
 
 
 def estimate_group(group: list[OracleEntry], settings: RunSettings) -> list[dict]:
     """One oracle content, simulated once; each pixel sharing it gets its own estimate and stream."""
-    sim = _simulator(settings.noise)
+    backend = choose_backend(settings.backend, group[0].num_qubits, settings.noise is not None)
+    sim = _simulator(settings.noise, backend, settings.device)
     t0 = time.perf_counter()
     oracle = sim.prepare(load_oracle(group[0]))
     objective = group[0].objective
@@ -95,12 +99,13 @@ def estimate_group(group: list[OracleEntry], settings: RunSettings) -> list[dict
             "exact_a": exact_a, "exact_value": None if exact_a is None else scale * exact_a,
             "oracle_calls": est.oracle_calls, "wall_seconds": time.perf_counter() - t1 + setup / len(group),
             "mode": settings.mode, "estimator": settings.estimator, "records": [list(r) for r in est.records],
+            "backend": backend,
         })
     return out
 
 
 def run_folder(folder, settings: RunSettings, out_dir=None, *, workers: int = 1, fresh: bool = False,
-               progress=None) -> RunSummary:
+               progress=None, executor: str = "local", scheduler: str | None = None) -> RunSummary:
     if settings.mode not in MODES:
         raise InputError(f"unknown mode '{settings.mode}'; expected one of {', '.join(MODES)}", field="--mode")
     if settings.noise and settings.mode != "circuit":
@@ -110,6 +115,8 @@ def run_folder(folder, settings: RunSettings, out_dir=None, *, workers: int = 1,
     if settings.noise:
         _load_noise(settings.noise)
     make_estimator(settings.estimator)  # unknown names fail before any work
+    check_backend(settings.backend, settings.device, bool(settings.noise))
+    check_executor(executor, workers=workers, scheduler=scheduler)
     Budget(epsilon=settings.epsilon, max_oracle_calls=settings.max_oracle_calls, confidence=settings.confidence)
     start = time.perf_counter()
     manifest, entries = read_oracles(folder)
@@ -122,25 +129,12 @@ def run_folder(folder, settings: RunSettings, out_dir=None, *, workers: int = 1,
     if progress is not None:
         progress.start(len(todo))
     jobs = list(groups.values())
-    if workers <= 1 or len(jobs) <= 1:
-        for group in jobs:
-            for rec in estimate_group(group, settings):
+    with make_executor(executor, workers=workers, scheduler=scheduler) as pool:
+        for recs in pool.map(estimate_group, jobs, settings):
+            for rec in recs:
                 log.append(rec)
                 if progress is not None:
                     progress.advance()
-    else:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            futures = [pool.submit(estimate_group, g, settings) for g in jobs]
-            try:
-                for fut in as_completed(futures):
-                    for rec in fut.result():
-                        log.append(rec)
-                        if progress is not None:
-                            progress.advance()
-            except BaseException:
-                for f in futures:
-                    f.cancel()
-                raise
     records = [log.done[e.file] for e in entries if e.file in log.done]
     size = manifest["scene"]["size"]
     _save_npy(os.path.join(out_dir, "lightmap.npy"), assemble_lightmap(size, records, "value"))

@@ -1,4 +1,4 @@
-"""Simulators behind one small interface.  Aer keeps multi-controlled gates native (faster than
+"""Qiskit Aer's statevector backend.  Aer keeps multi-controlled gates native (faster than
 decomposing them); only instructions Aer lacks are rewritten or decomposed."""
 
 from __future__ import annotations
@@ -10,21 +10,17 @@ from qiskit import QuantumCircuit
 from qiskit.circuit import ControlledGate
 from qiskit.circuit.library import MCPhaseGate, MCXGate
 
-__all__ = ["Simulator", "AerSimulatorBackend", "aer_ready"]
+from .base import Simulator
+
+__all__ = ["AerSimulatorBackend", "aer_ready", "aer_devices", "PARALLEL_THRESHOLD"]
+
+PARALLEL_THRESHOLD = 14  # qubits: below, OpenMP costs more than it saves (Aer's own default)
 
 
-class Simulator:
-    """probability(): exact Pr(objective = 1); run(): measured ones in `shots` runs, optionally
-    from a given statevector and returning the final one."""
-
-    name = "abstract"
-
-    def probability(self, qc: QuantumCircuit, objective: int) -> float:  # pragma: no cover
-        raise NotImplementedError
-
-    def run(self, qc: QuantumCircuit, objective: int, shots: int, seed: int, *, initial=None,
-            keep_state: bool = False):  # pragma: no cover
-        raise NotImplementedError
+def aer_devices() -> tuple[str, ...]:
+    """The devices this Aer build can use, e.g. ('CPU',) or ('CPU', 'GPU')."""
+    from qiskit_aer import AerSimulator
+    return tuple(AerSimulator().available_devices())
 
 
 def _aer_names() -> set[str]:
@@ -65,15 +61,20 @@ def aer_ready(qc: QuantumCircuit, names: set[str] | None = None) -> QuantumCircu
 
 
 class AerSimulatorBackend(Simulator):
-    """Qiskit Aer, statevector method, one OpenMP thread per process (parallelism is over oracles)."""
+    """Qiskit Aer, statevector method; `threads` OpenMP threads per process (the runner gives each
+    worker cores // workers), used only above Aer's statevector_parallel_threshold qubits."""
 
     name = "aer"
 
     def __init__(self, noise_model=None, threads: int = 1, device: str = "CPU"):
         from qiskit_aer import AerSimulator
         self.noise_model = noise_model
-        self.backend = AerSimulator(method="statevector", max_parallel_threads=threads,
-                                    noise_model=noise_model, device=device)
+        self.threads = max(1, int(threads))
+        self.device = device
+        # one experiment at a time; shot-parallelism (noisy runs) within the same thread budget
+        self.backend = AerSimulator(method="statevector", max_parallel_threads=self.threads,
+                                    max_parallel_experiments=1, noise_model=noise_model, device=device,
+                                    statevector_parallel_threshold=PARALLEL_THRESHOLD)
         # a noise model narrows the advertised basis to its own gates, but Aer still runs the rest
         # (noise applies only to the gates it names); keep the full native set
         self.names = _aer_names()
