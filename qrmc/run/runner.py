@@ -112,10 +112,10 @@ def run_folder(folder, settings: RunSettings, out_dir=None, *, workers: int = 1,
         raise InputError("a noise model needs --mode circuit", field="--noise")
     if not settings.reuse_states and settings.mode != "circuit":
         raise InputError("running circuits from scratch needs --mode circuit", field="--from-scratch")
+    check_backend(settings.backend, settings.device, bool(settings.noise))
     if settings.noise:
         _load_noise(settings.noise)
     make_estimator(settings.estimator)  # unknown names fail before any work
-    check_backend(settings.backend, settings.device, bool(settings.noise))
     check_executor(executor, workers=workers, scheduler=scheduler)
     Budget(epsilon=settings.epsilon, max_oracle_calls=settings.max_oracle_calls, confidence=settings.confidence)
     start = time.perf_counter()

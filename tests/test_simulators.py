@@ -1,0 +1,159 @@
+"""Simulator backends: DDSim against Aer on real oracles, Grover continuation on DDs, the auto rule,
+device and thread selection, and the run options that must be refused before any work."""
+
+import math
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from conftest import scene_path
+from qrmc.cli import cli
+from qrmc.compile.compiler import compile_scene
+from qrmc.errors import InputError
+from qrmc.run.grover import grover_operator, repeat
+from qrmc.run.oracle_files import load_oracle, read_oracles
+from qrmc.run.simulators import (AUTO_DDSIM_QUBITS, AerSimulatorBackend, DDSimBackend, aer_device,
+                                 check_backend, choose_backend, make_simulator, threads_per_worker)
+
+pytest.importorskip("mqt.ddsim")
+
+# a few pixels per shipped scene: air cells, a surface cell, and a room2d cell beside the central block
+SAMPLES = {"tiny2d": [[1, 1], [2, 2]], "mirror2d": [[1, 2]], "room2d": [[1, 1], [6, 6]]}
+
+
+def _compile(tmp_path_factory, name, profile):
+    text = open(scene_path(name)).read().replace("pixels: lightmap", "")
+    cells = ", ".join(f"[{x}, {y}]" for x, y in SAMPLES[name])
+    src = tmp_path_factory.mktemp(name) / f"{name}.yaml"
+    src.write_text(text + f"\npixels: {{cells: [{cells}]}}\n")
+    out = str(src.parent / "out")
+    compile_scene(str(src), out, profile=profile)
+    return out
+
+
+@pytest.fixture(scope="module")
+def oracles(tmp_path_factory):
+    out = []
+    for name in SAMPLES:
+        profile = "compact" if name == "room2d" else "portable"  # both readers' gate sets
+        _, entries = read_oracles(_compile(tmp_path_factory, name, profile))
+        out += [(name, e) for e in entries if e.channel == "g"]
+    return out
+
+
+def test_ddsim_and_aer_agree_on_shipped_oracles(oracles):
+    aer, dd = AerSimulatorBackend(), DDSimBackend()
+    nonzero = 0
+    for name, e in oracles:
+        qc = load_oracle(e)
+        pa = aer.probability(aer.prepare(qc), e.objective)
+        pd = dd.probability(dd.prepare(qc), e.objective)
+        assert abs(pa - pd) <= 1e-10, (name, e.file, pa, pd)
+        nonzero += pa > 1e-6
+    assert nonzero >= 3  # the comparison is not between zeros
+
+
+def test_ddsim_grover_continuation_follows_the_amplitude_law(oracles):
+    """Pr(1) after Q^k A, reached on DDs by continuing from kept states, is sin^2((2k+1) theta)
+    with sin^2 theta from Aer; the binomial draw is seeded (same seed, same ones)."""
+    name, e = next((n, e) for n, e in oracles if n == "tiny2d" and e.value_scale > 0)
+    aer, dd = AerSimulatorBackend(), DDSimBackend()
+    a = aer.probability(aer.prepare(load_oracle(e)), e.objective)
+    assert 1e-4 < a < 1 - 1e-4
+    theta = math.asin(math.sqrt(a))
+    oracle = dd.prepare(load_oracle(e))
+    q = dd.prepare(grover_operator(oracle, e.objective))
+    ones, state = dd.run(oracle, e.objective, 100, seed=7, keep_state=True)
+    for k in (1, 2, 3):
+        _, state = dd.run(q, e.objective, 100, seed=7, initial=state, keep_state=True)
+        p = dd._ones_probability(state, e.objective)
+        assert abs(p - math.sin((2 * k + 1) * theta) ** 2) <= 1e-9
+    again, _ = dd.run(oracle.compose(repeat(q, 3)), e.objective, 100_000, seed=11)
+    assert again == dd.run(oracle.compose(repeat(q, 3)), e.objective, 100_000, seed=11)[0]
+    assert abs(again / 100_000 - math.sin(7 * theta) ** 2) < 5 * math.sqrt(0.25 / 100_000)
+
+
+def test_auto_rule_by_qubits_noise_and_availability():
+    n = AUTO_DDSIM_QUBITS
+    assert choose_backend("auto", n - 1, False, ddsim_ok=True) == "aer"
+    assert choose_backend("auto", n, False, ddsim_ok=True) == "ddsim"
+    assert choose_backend("auto", n + 5, True, ddsim_ok=True) == "aer"  # only Aer runs noise models
+    assert choose_backend("auto", n + 5, False, ddsim_ok=False) == "aer"
+    assert choose_backend("aer", 40, False, ddsim_ok=True) == "aer"
+    assert choose_backend("ddsim", 3, False, ddsim_ok=True) == "ddsim"
+
+
+def test_device_and_threads_selection():
+    assert aer_device("auto", ("CPU",)) == "CPU"
+    assert aer_device("auto", ("CPU", "GPU")) == "GPU"
+    assert aer_device("cpu", ("CPU", "GPU")) == "CPU"
+    assert aer_device("gpu", ("CPU", "GPU")) == "GPU"
+    with pytest.raises(InputError) as info:
+        aer_device("gpu", ("CPU",))
+    assert info.value.field == "--device"
+    assert [threads_per_worker(w, cores=16) for w in (1, 2, 3, 16, 32)] == [16, 8, 5, 1, 1]
+    sim = make_simulator("aer", device="cpu", threads=3)
+    assert sim.backend.options.max_parallel_threads == 3 and sim.backend.options.device == "CPU"
+    assert isinstance(make_simulator("ddsim"), DDSimBackend)
+
+
+def test_backend_checks_name_the_option():
+    for args, field in [(("nope", "auto", False), "--backend"), (("ddsim", "auto", True), "--backend"),
+                        (("ddsim", "gpu", False), "--device"), (("aer", "tpu", False), "--device")]:
+        with pytest.raises(InputError) as info:
+            check_backend(*args)
+        assert info.value.field == field
+    check_backend("auto", "cpu", True)
+
+
+@pytest.fixture(scope="module")
+def tiny_one(tmp_path_factory):
+    src = tmp_path_factory.mktemp("one") / "one.yaml"
+    src.write_text(open(scene_path("tiny2d")).read() + "pixels: {cells: [[1, 1]]}\n")
+    out = str(src.parent / "out")
+    compile_scene(str(src), out, profile="compact")
+    return out
+
+
+@pytest.mark.parametrize("args, option", [
+    (["--scheduler", "tcp://127.0.0.1:8786"], "--scheduler"),
+    (["--executor", "dask", "--scheduler", "tcp://127.0.0.1:8786", "--workers", "2"], "--workers"),
+    (["--executor", "dask", "--scheduler", "tcp://a b:1"], "--scheduler"),
+    (["--backend", "ddsim", "--device", "gpu"], "--device"),
+    (["--backend", "ddsim", "--mode", "circuit", "--noise", "NOISE"], "--backend"),
+    (["--backend", "qpu"], "--backend"),
+    (["--executor", "ray"], "--executor"),
+    (["--workers", "0"], "--workers"),
+])
+def test_bad_run_option_combinations_exit_2_naming_the_option(tiny_one, tmp_path, args, option):
+    noise = tmp_path / "noise.json"
+    noise.write_text("{}")
+    out = tmp_path / "res"
+    args = [str(noise) if a == "NOISE" else a for a in args]
+    res = CliRunner().invoke(cli, ["run", tiny_one, "-o", str(out), "--quiet", *args])
+    assert res.exit_code == 2, res.output
+    assert option in res.output
+    assert "Traceback" not in res.output
+    assert not out.exists()  # refused before anything was written
+
+
+def test_gpu_request_without_gpu_exits_2(tiny_one, tmp_path):
+    from qrmc.run.simulators import aer_devices
+    if "GPU" in aer_devices():
+        pytest.skip("this machine has a GPU")
+    out = tmp_path / "res"
+    res = CliRunner().invoke(cli, ["run", tiny_one, "-o", str(out), "--quiet", "--device", "gpu"])
+    assert res.exit_code == 2 and "--device" in res.output and not out.exists()
+
+
+def test_run_with_ddsim_matches_aer_records(tiny_one, tmp_path):
+    from qrmc.run import RunSettings, run_folder
+    base = dict(estimator="iqae", epsilon=0.02, seed=4)
+    aer = {r["file"]: r for r in run_folder(tiny_one, RunSettings(backend="aer", **base), tmp_path / "a").records}
+    dd = {r["file"]: r for r in run_folder(tiny_one, RunSettings(backend="ddsim", **base), tmp_path / "d").records}
+    assert aer.keys() == dd.keys()
+    for f, r in aer.items():
+        assert dd[f]["backend"] == "ddsim" and r["backend"] == "aer"
+        assert abs(dd[f]["exact_a"] - r["exact_a"]) <= 1e-10
+    assert np.isfinite([r["estimate"] for r in dd.values()]).all()
