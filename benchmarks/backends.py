@@ -42,7 +42,7 @@ def largest(folder: str):
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("folders", nargs="+")
+    ap.add_argument("folders", nargs="*")
     ap.add_argument("--limit", type=float, default=60.0, help="seconds per backend and oracle")
     ap.add_argument("--json", default=None)
     ap.add_argument("--one", nargs=3, metavar=("FOLDER", "FILE", "BACKEND"), help=argparse.SUPPRESS)

@@ -1,5 +1,5 @@
-# A 16x16 closed room (walls two voxels thick), a 32-direction table, one pixel: issue 9's
-# 25-qubit circle:32 oracle (Aer's 2^25 statevector did not finish in 500 s).
+# A 16x16 closed room, a 32-direction table, one pixel: issue 9's 25-qubit circle:32 oracle
+# (Aer's 2^25 statevector did not finish in 500 s).
 name: room16_circle32
 size: [16, 16]
 steps: 4
@@ -12,19 +12,19 @@ legend: {".": air, "g": gray, "L": light}
 layers:
   - |
     ggggggLLLLgggggg
-    ggggggLLLLgggggg
-    gg............gg
-    gg............gg
-    gg............gg
-    gg............gg
-    gg............gg
-    gg............gg
-    gg............gg
-    gg............gg
-    gg............gg
-    gg............gg
-    gg............gg
-    gg............gg
+    g..............g
+    g..............g
+    g..............g
+    g..............g
+    g..............g
+    g..............g
+    g..............g
+    g..............g
+    g..............g
+    g..............g
+    g..............g
+    g..............g
+    g..............g
+    g..............g
     gggggggggggggggg
-    gggggggggggggggg
-pixels: {cells: [[7, 9]]}
+pixels: {cells: [[7, 3]]}
