@@ -13,9 +13,10 @@ __all__ = ["BACKENDS", "DEVICES", "AUTO_DDSIM_QUBITS", "check_backend", "choose_
 BACKENDS = ("auto", "aer", "ddsim")
 DEVICES = ("auto", "cpu", "gpu")
 # `auto` runs oracles of at least this many qubits on ddsim, the rest on Aer.  Set by
-# benchmarks/backends.py (docs/benchmarks.md, "Simulator backends"): on the 2-core CPU machine Aer is
-# faster up to 20 qubits and ddsim from 22 on, where Aer's 2^n statevector dominates.
-AUTO_DDSIM_QUBITS = 22
+# benchmarks/backends.py (docs/benchmarks.md, "Simulator backends"): on the 2-core CPU machine the two
+# tie at 12 qubits (2.0 s vs 1.6 s), ddsim is 2x faster at 17 (room2d) and 10x at 19 (circle:32), and
+# at 21-24 qubits Aer did not finish in 3 minutes.
+AUTO_DDSIM_QUBITS = 16
 
 _THREADS = {"n": None}  # set per worker process by the executor; None: every core of this machine
 
