@@ -1,6 +1,6 @@
 """Exact Pr(out = 1) per simulator backend on the largest oracle of each compile folder, each run in its
 own process under a time limit: how large an oracle each backend handles in a minute, and the data
-behind the `auto` rule (qrmc.run.simulators.select.AUTO_DDSIM_QUBITS).
+behind the `auto` rule (qrmc.run.simulators.choice.AUTO_DDSIM_QUBITS).
 
     python benchmarks/backends.py qasm_out/tiny2d qasm_out/room2d ... [--limit 60] [--json out.json]
 

@@ -30,7 +30,7 @@ class RunSettings:
     seed: int = 0
     noise: str | None = None  # path of an Aer noise model (JSON of NoiseModel.to_dict())
     reuse_states: bool = True  # circuit mode, noiseless: continue Q^k A from the kept Q^j A state
-    backend: str = "auto"  # aer | ddsim | auto (qrmc.run.simulators.select: by qubit count)
+    backend: str = "auto"  # aer | ddsim | auto (qrmc.run.simulators.choice: by qubit count)
     device: str = "auto"  # Aer's device: auto | cpu | gpu
 
     def to_dict(self) -> dict:

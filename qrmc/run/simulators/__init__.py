@@ -2,9 +2,9 @@
 diagrams), and the rule that picks one per oracle."""
 
 from .aer import PARALLEL_THRESHOLD, AerSimulatorBackend, aer_devices, aer_ready
-from .base import Simulator
+from .interface import Simulator
 from .ddsim import DDSimBackend, DDState, ddsim_available
-from .select import (AUTO_DDSIM_QUBITS, BACKENDS, DEVICES, aer_device, check_backend, choose_backend,
+from .choice import (AUTO_DDSIM_QUBITS, BACKENDS, DEVICES, aer_device, check_backend, choose_backend,
                      make_simulator, set_worker_threads, threads_per_worker, worker_threads)
 
 __all__ = ["Simulator", "AerSimulatorBackend", "aer_ready", "aer_devices", "PARALLEL_THRESHOLD",

@@ -10,7 +10,7 @@ from qiskit import QuantumCircuit
 from qiskit.circuit import ControlledGate
 from qiskit.circuit.library import MCPhaseGate, MCXGate
 
-from .base import Simulator
+from .interface import Simulator
 
 __all__ = ["AerSimulatorBackend", "aer_ready", "aer_devices", "PARALLEL_THRESHOLD"]
 

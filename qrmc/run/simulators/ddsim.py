@@ -7,7 +7,7 @@ import numpy as np
 from qiskit import QuantumCircuit
 
 from .aer import aer_ready
-from .base import Simulator
+from .interface import Simulator
 
 __all__ = ["DDSimBackend", "DDState", "ddsim_available"]
 
