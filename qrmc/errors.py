@@ -15,8 +15,11 @@ class QrmcError(Exception):
     exit_code = EXIT_FAILURE
 
 
-class InputError(QrmcError):
-    """Bad input: names the file, the field (and line when known) and what was expected."""
+class InputError(QrmcError, ValueError):
+    """Bad input: names the file, the field (and line when known) and what was expected.
+
+    Also a ValueError, so library callers that catch ValueError for bad arguments keep working.
+    """
 
     exit_code = EXIT_INPUT
 
@@ -36,6 +39,11 @@ class InputError(QrmcError):
 
 
 class RunFailure(QrmcError):
-    """A failure while running (simulator crash, I/O error mid-run)."""
+    """A failure while running (simulator crash, I/O error mid-run); names the file when known."""
 
     exit_code = EXIT_FAILURE
+
+    def __init__(self, message: str, *, file: str | None = None):
+        self.file = file
+        self.message = message
+        super().__init__(f"{file}: {message}" if file else message)

@@ -6,10 +6,11 @@ import hashlib
 import json
 import os
 import shutil
+import stat
 import tempfile
 from contextlib import contextmanager
 
-__all__ = ["write_text_atomic", "write_json_atomic", "staged_directory", "sha256_text", "sha256_file"]
+__all__ = ["write_atomic", "write_bytes_atomic", "write_text_atomic", "write_json_atomic", "save_npy_atomic", "staged_directory", "sha256_text", "sha256_file"]
 
 
 def sha256_text(text: str) -> str:
@@ -24,22 +25,50 @@ def sha256_file(path) -> str:
     return h.hexdigest()
 
 
-def write_text_atomic(path, text: str) -> None:
+def write_atomic(path, write) -> str:
+    """Call write(binary file) on a temporary sibling of `path`, then rename it into place.
+
+    The one permission rule for every file qrmc writes: a new file gets 0666 & ~umask, as
+    open() would give it; a file it replaces keeps its mode.  A symlink at `path` is replaced
+    by the file, never written through.  On any error the temporary file is removed and
+    `path` is left as it was.
+    """
     path = os.fspath(path)
     folder = os.path.dirname(os.path.abspath(path))
     os.makedirs(folder, exist_ok=True)
+    try:
+        st = os.lstat(path)
+        mode = stat.S_IMODE(st.st_mode) if stat.S_ISREG(st.st_mode) else 0o666 & ~_umask()
+    except FileNotFoundError:
+        mode = 0o666 & ~_umask()
     fd, tmp = tempfile.mkstemp(prefix=".tmp-", dir=folder)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
+        with os.fdopen(fd, "wb") as fh:
+            write(fh)
             fh.flush()
             os.fsync(fh.fileno())
-        os.chmod(tmp, 0o666 & ~_umask())
+        os.chmod(tmp, mode)
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+    return path
+
+
+def write_bytes_atomic(path, data: bytes) -> str:
+    return write_atomic(path, lambda fh: fh.write(data))
+
+
+def write_text_atomic(path, text: str) -> str:
+    return write_atomic(path, lambda fh: fh.write(text.encode("utf-8")))
+
+
+def save_npy_atomic(path, array) -> str:
+    """A .npy file (numpy.save's format, no pickled objects) written atomically."""
+    import numpy as np  # only callers that save arrays pay for numpy
+
+    return write_atomic(path, lambda fh: np.save(fh, array, allow_pickle=False))
 
 
 def _umask() -> int:
@@ -48,8 +77,8 @@ def _umask() -> int:
     return mask
 
 
-def write_json_atomic(path, data) -> None:
-    write_text_atomic(path, json.dumps(data, indent=2, sort_keys=False) + "\n")
+def write_json_atomic(path, data) -> str:
+    return write_text_atomic(path, json.dumps(data, indent=2, sort_keys=False) + "\n")
 
 
 @contextmanager

@@ -1,43 +1,159 @@
-"""The manifest: the one file the runner reads to know what each QASM file is (docs/circuits.md)."""
+"""The manifest: the one file the runner reads to know what each QASM file is (docs/circuits.md).
+
+Checked in two layers before any work: a declared JSON Schema (MANIFEST_SCHEMA) for shapes and
+types, then the checks a schema cannot express (pixels inside the scene, one entry per file and per
+(pixel, channel), files that stay inside the folder, objective < num_qubits).
+"""
 
 from __future__ import annotations
 
+import math
 import os
 
 from qrmc.errors import InputError
 from .jsondoc import read_json_document
 
-__all__ = ["MANIFEST_NAME", "STATS_NAME", "FORMAT", "CHANNELS", "read_manifest"]
+__all__ = ["MANIFEST_NAME", "STATS_NAME", "FORMAT", "CHANNELS", "MANIFEST_SCHEMA", "read_manifest",
+           "check_manifest", "resolve_inside"]
 
 MANIFEST_NAME = "manifest.json"
 STATS_NAME = "stats.json"
 FORMAT = "qrmc-manifest/1"
 CHANNELS = ("r", "g", "b")  # colour channels, in manifest and light-map order
 
+_INDEX = {"type": "integer", "minimum": 0}
+_SHA = {"type": "string", "pattern": "^[0-9a-f]{64}$"}
 
-_ENTRY_KEYS = {"file": str, "pixel": list, "channel": str, "objective": int, "num_qubits": int,
-               "value_scale": (int, float)}
+MANIFEST_SCHEMA = {
+    "$schema": "https://json-schema.org/draft/2020-12/schema",
+    "title": FORMAT,
+    "type": "object",
+    "required": ["format", "scene", "files"],
+    "properties": {
+        "format": {"const": FORMAT},
+        "scene": {
+            "type": "object",
+            "required": ["name", "size"],
+            "properties": {
+                "name": {"type": "string"},
+                "sha256": _SHA,
+                "size": {"type": "array", "minItems": 2, "maxItems": 3,
+                         "items": {"type": "integer", "minimum": 1}},
+            },
+        },
+        "profile": {"type": "string"},
+        "target": {"type": "string"},
+        "files": {
+            "type": "array",
+            "items": {
+                "type": "object",
+                "required": ["file", "pixel", "channel", "objective", "num_qubits", "value_scale", "sha256"],
+                "properties": {
+                    # relative, no NUL, no backslash (a Windows separator would escape the check)
+                    "file": {"type": "string", "minLength": 1, "pattern": "^[^/\\\\\u0000][^\\\\\u0000]*$"},
+                    "pixel": {"type": "array", "items": _INDEX},
+                    "channel": {"enum": list(CHANNELS)},
+                    "objective": _INDEX,
+                    "num_qubits": {"type": "integer", "minimum": 1},
+                    "value_scale": {"type": "number", "exclusiveMinimum": 0},
+                    "sha256": _SHA,
+                },
+            },
+        },
+    },
+}
+
+_validator = None
 
 
-def read_manifest(folder) -> dict:
+def _schema_validator():
+    global _validator
+    if _validator is None:
+        import jsonschema  # imported on first use: the compile side never pays for it
+
+        base = jsonschema.validators.validator_for(MANIFEST_SCHEMA)
+        base.check_schema(MANIFEST_SCHEMA)
+        # JSON Schema counts 1.0 as an integer; an index must be a JSON integer literally
+        strict = base.TYPE_CHECKER.redefine(
+            "integer", lambda _, v: isinstance(v, int) and not isinstance(v, bool))
+        _validator = jsonschema.validators.extend(base, type_checker=strict)(MANIFEST_SCHEMA)
+    return _validator
+
+
+def _field(path_parts) -> str:
+    out = ""
+    for p in path_parts:
+        out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else str(p))
+    return out or "(document)"
+
+
+def _short(value, limit: int = 60) -> str:
+    text = repr(value)
+    return text if len(text) <= limit else text[:limit] + "..."
+
+
+def check_manifest(doc, path: str, *, targets=None, profiles=None) -> dict:
+    """The schema, then the semantic checks; the first problem is an InputError naming path and field."""
+    errors = sorted(_schema_validator().iter_errors(doc), key=lambda e: (list(map(str, e.absolute_path)), e.message))
+    if errors:
+        err = errors[0]
+        raise InputError(f"{_short(err.instance)} does not fit the manifest schema ({err.validator}: "
+                         f"{_short(err.validator_value)})", file=path, field=_field(err.absolute_path))
+    for key, known in (("target", targets), ("profile", profiles)):
+        if known is not None and key in doc and doc[key] not in known:
+            raise InputError(f"unknown {key} {_short(doc[key])}; expected one of {', '.join(known)}",
+                             file=path, field=key)
+    size = doc["scene"]["size"]
+    seen_files: dict[str, int] = {}
+    seen_cells: dict[tuple, int] = {}
+    for i, e in enumerate(doc["files"]):
+        where = f"files[{i}]"
+        if not math.isfinite(e["value_scale"]):
+            raise InputError("expected a finite value_scale > 0", file=path, field=f"{where}.value_scale")
+        pixel = tuple(e["pixel"])
+        if len(pixel) != len(size):
+            raise InputError(f"expected {len(size)} coordinates for a scene of size {size}, got {list(pixel)}",
+                             file=path, field=f"{where}.pixel")
+        if any(c >= n for c, n in zip(pixel, size)):
+            raise InputError(f"{list(pixel)} is outside the scene of size {size}", file=path,
+                             field=f"{where}.pixel")
+        if e["objective"] >= e["num_qubits"]:
+            raise InputError(f"objective qubit {e['objective']} is out of range for {e['num_qubits']} qubits",
+                             file=path, field=f"{where}.objective")
+        parts = e["file"].split("/")
+        if ".." in parts or "." in parts or "" in parts:
+            raise InputError("file names must be plain relative paths inside the manifest's folder "
+                             "(no '..', '.' or empty parts)", file=path, field=f"{where}.file")
+        name = "/".join(parts)
+        if name in seen_files:
+            raise InputError(f"'{name}' is listed twice (also files[{seen_files[name]}])", file=path,
+                             field=f"{where}.file")
+        seen_files[name] = i
+        cell = (pixel, e["channel"])
+        if cell in seen_cells:
+            raise InputError(f"pixel {list(pixel)} channel {e['channel']} is listed twice "
+                             f"(also files[{seen_cells[cell]}])", file=path, field=f"{where}.pixel")
+        seen_cells[cell] = i
+    return doc
+
+
+def resolve_inside(folder, name: str, path: str, field: str) -> str:
+    """folder/name, refused when it (or a symlink on the way) leads outside `folder`."""
+    root = os.path.realpath(os.fspath(folder))
+    full = os.path.join(os.fspath(folder), name)
+    real = os.path.realpath(full)
+    if os.path.commonpath([root, real]) != root:
+        raise InputError(f"'{name}' leads outside the compile folder (to {real}); qrmc reads only files "
+                         "inside it", file=path, field=field)
+    return full
+
+
+def read_manifest(folder, *, targets=None, profiles=None) -> dict:
     """Load and check a manifest; every problem is an InputError naming the file and field."""
     path = os.path.join(os.fspath(folder), MANIFEST_NAME)
     doc = read_json_document(path, "manifest", FORMAT,
                              missing="no manifest here; expected the output folder of `qrmc compile`")
-    files = doc.get("files")
-    if not isinstance(files, list):
-        raise InputError("expected a list of files", file=path, field="files")
-    for i, entry in enumerate(files):
-        if not isinstance(entry, dict):
-            raise InputError("expected a mapping", file=path, field=f"files[{i}]")
-        for key, kind in _ENTRY_KEYS.items():
-            if not isinstance(entry.get(key), kind) or isinstance(entry.get(key), bool):
-                raise InputError(f"missing or wrong type (expected {getattr(kind, '__name__', 'number')})",
-                                 file=path, field=f"files[{i}].{key}")
-        if not 0 <= entry["objective"] < entry["num_qubits"]:
-            raise InputError(f"objective qubit {entry['objective']} is out of range for "
-                             f"{entry['num_qubits']} qubits", file=path, field=f"files[{i}].objective")
-        if os.path.isabs(entry["file"]) or ".." in entry["file"].split("/"):
-            raise InputError("file names must be relative to the manifest's folder", file=path,
-                             field=f"files[{i}].file")
+    check_manifest(doc, path, targets=targets, profiles=profiles)
+    for i, e in enumerate(doc["files"]):
+        resolve_inside(folder, e["file"], path, f"files[{i}].file")
     return doc

@@ -13,6 +13,7 @@ from .transitions import PROBABILITY_FLOOR, WalkLeftGridError
 from .exponential import (exponential_expectations, exponential_lightmap, exponential_pixel,
                           exponential_probability)
 from .sampled_walks import montecarlo_lightmap, montecarlo_paths, montecarlo_pixel, pixel_stream
+from qrmc.errors import InputError
 
 __all__ = ["reference_lightmap", "METHODS", "exponential_lightmap", "exponential_pixel",
            "exponential_probability", "exponential_expectations", "montecarlo_lightmap",
@@ -32,11 +33,11 @@ def reference_lightmap(model, method: str = "exponential", *, samples: int | Non
     """
     if method == "exponential":
         if samples is not None or seed is not None:
-            raise ValueError("the exponential reference is exact: it takes no samples or seed")
+            raise InputError("the exponential reference is exact: it takes no samples or seed")
         values = exponential_lightmap(model)
         return values, np.where(np.isnan(values), np.nan, 0.0)
     if method == "montecarlo":
         if samples is None or seed is None:
-            raise ValueError("the montecarlo reference needs samples=N (paths per pixel) and seed=S")
+            raise InputError("the montecarlo reference needs samples=N (paths per pixel) and seed=S")
         return montecarlo_lightmap(model, samples, seed)
-    raise ValueError(f"unknown reference method {method!r}; expected one of: {', '.join(METHODS)}")
+    raise InputError(f"unknown reference method {method!r}; expected one of: {', '.join(METHODS)}")

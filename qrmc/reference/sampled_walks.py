@@ -20,6 +20,7 @@ import numpy as np
 
 from .transitions import (channel_index, check_inside, initial_directions, resolve_pixel,
                     transition_probabilities)
+from qrmc.errors import InputError
 
 __all__ = ["montecarlo_lightmap", "montecarlo_pixel", "montecarlo_paths", "pixel_stream", "CHUNK"]
 
@@ -30,7 +31,7 @@ def _root(seed) -> np.random.SeedSequence:
     if isinstance(seed, np.random.SeedSequence):
         return seed
     if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"expected a non-negative integer seed (or a numpy SeedSequence), got {seed!r}; "
+        raise InputError(f"expected a non-negative integer seed (or a numpy SeedSequence), got {seed!r}; "
                          "the reference is reproducible only with an explicit seed")
     return np.random.SeedSequence(int(seed))
 
@@ -45,7 +46,7 @@ def pixel_stream(seed, pixel_index: int, channel: int) -> np.random.Generator:
 
 def _check_samples(samples) -> int:
     if isinstance(samples, (bool, np.bool_)) or not isinstance(samples, (int, np.integer)) or samples < 1:
-        raise ValueError(f"expected a positive whole number of samples per pixel, got {samples!r}")
+        raise InputError(f"expected a positive whole number of samples per pixel, got {samples!r}")
     return int(samples)
 
 

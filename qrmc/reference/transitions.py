@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from qrmc.errors import InputError
+
 __all__ = ["PROBABILITY_FLOOR", "WalkLeftGridError", "transition_probabilities", "resolve_pixel",
            "initial_directions", "check_inside", "channel_index"]
 
@@ -19,7 +21,7 @@ __all__ = ["PROBABILITY_FLOOR", "WalkLeftGridError", "transition_probabilities",
 PROBABILITY_FLOOR = 1e-24
 
 
-class WalkLeftGridError(ValueError):
+class WalkLeftGridError(InputError):
     """A branch of the walk with non-zero probability shifted a walker outside the voxel grid."""
 
 
@@ -34,12 +36,12 @@ def transition_probabilities(model) -> np.ndarray:
     for coin in model.coins:
         coin = np.asarray(coin)
         if coin.shape != (d, d):
-            raise ValueError(f"coin of shape {coin.shape} does not match the {d}-direction table")
+            raise InputError(f"coin of shape {coin.shape} does not match the {d}-direction table")
         p = np.abs(coin) ** 2
         p[p <= PROBABILITY_FLOOR] = 0.0
         sums = p.sum(axis=0)
         if np.any(np.abs(sums - 1.0) > 1e-9):
-            raise ValueError("a coin is not unitary: the probabilities of some column do not sum to 1")
+            raise InputError("a coin is not unitary: the probabilities of some column do not sum to 1")
         mats.append(p / sums)
     return np.stack(mats)
 
@@ -49,7 +51,7 @@ def resolve_pixel(model, pixel):
     cells = [p.cell for p in model.pixels]
     cell = tuple(int(c) for c in (pixel.cell if hasattr(pixel, "cell") else pixel))
     if cell not in cells:
-        raise ValueError(f"cell {list(cell)} is not one of the model's pixels "
+        raise InputError(f"cell {list(cell)} is not one of the model's pixels "
                          f"(skipped: {[list(c) for c, _ in model.skipped]})")
     k = cells.index(cell)
     return k, model.pixels[k]
@@ -61,7 +63,7 @@ def initial_directions(model, pixel) -> tuple[np.ndarray, np.ndarray]:
     if pixel.kind == "air":
         return np.arange(d), np.full(d, 1.0 / d)
     if pixel.direction is None or not 0 <= pixel.direction < d:
-        raise ValueError(f"surface pixel {list(pixel.cell)} has no valid initial direction")
+        raise InputError(f"surface pixel {list(pixel.cell)} has no valid initial direction")
     return np.array([pixel.direction]), np.array([1.0])
 
 
@@ -87,9 +89,9 @@ def channel_index(channel) -> int:
 
     if isinstance(channel, str):
         if channel not in CHANNELS:
-            raise ValueError(f"unknown channel {channel!r}; expected one of {', '.join(CHANNELS)} or 0-2")
+            raise InputError(f"unknown channel {channel!r}; expected one of {', '.join(CHANNELS)} or 0-2")
         return CHANNELS.index(channel)
     if isinstance(channel, (bool, np.bool_)) or not isinstance(channel, (int, np.integer)) \
             or not 0 <= int(channel) < len(CHANNELS):
-        raise ValueError(f"expected a channel 0, 1, 2 or one of {', '.join(CHANNELS)}, got {channel!r}")
+        raise InputError(f"expected a channel 0, 1, 2 or one of {', '.join(CHANNELS)}, got {channel!r}")
     return int(channel)

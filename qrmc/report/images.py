@@ -19,10 +19,12 @@ temporary file is removed and an existing file at the target is left as it was.
 from __future__ import annotations
 
 import os
-import tempfile
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from qrmc.errors import InputError
+from qrmc.files.atomic import write_atomic
 
 __all__ = ["TONE_MAP", "NAN_RGB", "SavedImage", "tone_map", "save_lightmap_png", "save_interpolated_png",
            "save_comparison_png", "ERROR_KINDS"]
@@ -44,10 +46,10 @@ class SavedImage:
 def _check_values(values, name: str = "values") -> np.ndarray:
     arr = np.asarray(values, dtype=float)
     if arr.ndim not in (3, 4) or arr.shape[-1] != 3:
-        raise ValueError(f"{name}: expected a light map of shape (X, Y, 3) or (X, Y, Z, 3), "
+        raise InputError(f"{name}: expected a light map of shape (X, Y, 3) or (X, Y, Z, 3), "
                          f"got shape {arr.shape}")
     if min(arr.shape[:-1]) < 1:
-        raise ValueError(f"{name}: empty light map of shape {arr.shape}")
+        raise InputError(f"{name}: empty light map of shape {arr.shape}")
     return arr
 
 
@@ -56,7 +58,7 @@ def _check_scale(scale) -> float:
         return 1.0
     s = float(scale)
     if not np.isfinite(s) or s <= 0:
-        raise ValueError(f"expected a positive finite scale, got {scale!r}")
+        raise InputError(f"expected a positive finite scale, got {scale!r}")
     return s
 
 
@@ -96,41 +98,16 @@ def _side_by_side(images: list[np.ndarray], gap: int) -> np.ndarray:
     return np.concatenate(parts, axis=1)
 
 
-def _atomic(path, write) -> str:
-    """Call write(file_object) on a temporary file next to `path`, then move it into place."""
-    path = os.fspath(path)
-    folder = os.path.dirname(os.path.abspath(path))
-    try:
-        mode = os.stat(path).st_mode & 0o777  # keep the permissions of the file replaced
-    except FileNotFoundError:
-        mode = 0o644  # mkstemp makes 0600; the usual mode of a new file instead
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix="." + os.path.basename(path) + ".", suffix=".tmp")
-    try:
-        os.chmod(tmp, mode)
-        with os.fdopen(fd, "wb") as fh:
-            write(fh)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
-    return path
-
-
 def _save_rgb(rgb: np.ndarray, path) -> str:
     from PIL import Image
 
     image = Image.fromarray(np.ascontiguousarray(rgb), mode="RGB")
-    return _atomic(path, lambda fh: image.save(fh, format="PNG"))
+    return write_atomic(path, lambda fh: image.save(fh, format="PNG"))
 
 
 def _positive_int(v, name: str) -> int:
     if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer)) or v < 1:
-        raise ValueError(f"expected {name} to be a positive whole number, got {v!r}")
+        raise InputError(f"expected {name} to be a positive whole number, got {v!r}")
     return int(v)
 
 
@@ -234,12 +211,12 @@ def save_comparison_png(reference, quantum, path, titles=("reference", "quantum"
     ref = _check_values(reference, "reference")
     qua = _check_values(quantum, "quantum")
     if ref.shape != qua.shape:
-        raise ValueError(f"reference and quantum light maps differ in shape: {ref.shape} vs {qua.shape}")
+        raise InputError(f"reference and quantum light maps differ in shape: {ref.shape} vs {qua.shape}")
     if error not in ERROR_KINDS:
-        raise ValueError(f"unknown error kind {error!r}; expected one of: {', '.join(ERROR_KINDS)}")
+        raise InputError(f"unknown error kind {error!r}; expected one of: {', '.join(ERROR_KINDS)}")
     titles = tuple(titles)
     if len(titles) != 3:
-        raise ValueError(f"expected three titles, got {len(titles)}")
+        raise InputError(f"expected three titles, got {len(titles)}")
     s = _check_scale(scale)
     dpi = _positive_int(dpi, "dpi")
     diff = qua - ref
@@ -271,7 +248,7 @@ def save_comparison_png(reference, quantum, path, titles=("reference", "quantum"
     for ax in axes:
         ax.set_xticks([])
         ax.set_yticks([])
-    out = _atomic(path, lambda fh: fig.savefig(fh, format="png", dpi=dpi))
+    out = write_atomic(path, lambda fh: fig.savefig(fh, format="png", dpi=dpi))
     from PIL import Image
 
     with Image.open(out) as img:

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from qrmc.compile.compiler import compile_scene
-from qrmc.files.atomic import write_json_atomic
+from qrmc.files.atomic import save_npy_atomic as save_npy, write_json_atomic
 from .images import save_comparison_png, save_interpolated_png, save_lightmap_png
 from qrmc.reference import reference_lightmap
 from qrmc.run import RunSettings, run_folder
@@ -23,12 +23,6 @@ __all__ = ["render_scene", "RenderResult", "error_table", "save_npy"]
 class RenderResult:
     out_dir: str
     summary: dict
-
-
-def save_npy(path, array) -> None:
-    tmp = path + ".tmp.npy"
-    np.save(tmp, array)
-    os.replace(tmp, path)
 
 
 def error_table(estimate: np.ndarray, reference: np.ndarray) -> dict:

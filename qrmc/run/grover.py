@@ -9,6 +9,8 @@ from __future__ import annotations
 from qiskit import QuantumCircuit
 from qiskit.circuit.library import MCPhaseGate
 
+from qrmc.errors import InputError
+
 __all__ = ["grover_operator", "grover_power", "repeat"]
 
 
@@ -44,5 +46,5 @@ def repeat(qc: QuantumCircuit, times: int) -> QuantumCircuit:
 def grover_power(a: QuantumCircuit, objective: int, k: int) -> QuantumCircuit:
     """Q^k A, flattened (no nested gates), for simulators and for emission as QASM."""
     if k < 0:
-        raise ValueError("the Grover power k must be >= 0")
+        raise InputError("the Grover power k must be >= 0")
     return a.compose(repeat(grover_operator(a, objective), k)) if k else a.copy()

@@ -7,10 +7,14 @@ import os
 from dataclasses import dataclass
 
 from qrmc.errors import InputError
-from qrmc.files.manifest import read_manifest
+from qrmc.files.jsondoc import read_regular_bytes
+from qrmc.files.manifest import MANIFEST_NAME, read_manifest, resolve_inside
+from qrmc.qasm import PROFILES, TARGETS
 from qrmc.qasm.reader import load_qasm_circuit
 
-__all__ = ["OracleEntry", "read_oracles", "content_key", "load_oracle"]
+__all__ = ["OracleEntry", "read_oracles", "content_key", "load_oracle", "MAX_QASM_BYTES"]
+
+MAX_QASM_BYTES = 1 << 30  # far above any oracle qrmc writes; keeps /dev/zero-like files out
 
 
 @dataclass(frozen=True)
@@ -25,6 +29,9 @@ class OracleEntry:
     value_scale: float
     target: str
     key: str  # hash of the file without comment lines: equal keys, equal oracles
+    sha256: str = ""  # hash of the file as read now
+    manifest_sha256: str = ""  # hash the manifest records
+    edited: bool = False  # sha256 != manifest_sha256, accepted with accept_edited
 
 
 def content_key(text: str) -> str:
@@ -32,21 +39,34 @@ def content_key(text: str) -> str:
     return hashlib.sha256(body.encode()).hexdigest()
 
 
-def read_oracles(folder) -> tuple[dict, list[OracleEntry]]:
-    manifest = read_manifest(folder)
+def read_oracles(folder, *, accept_edited: bool = False) -> tuple[dict, list[OracleEntry]]:
+    """The checked manifest and one entry per file, each file checked against its manifest hash.
+
+    A file whose hash differs is an InputError naming it, unless accept_edited: then it is
+    re-hashed and marked `edited`.
+    """
+    manifest = read_manifest(folder, targets=TARGETS, profiles=PROFILES)
+    man_path = os.path.join(os.fspath(folder), MANIFEST_NAME)
     target = manifest.get("target", "openqasm")
     entries = []
     for i, e in enumerate(manifest["files"]):
-        path = os.path.join(os.fspath(folder), e["file"])
+        path = resolve_inside(folder, e["file"], man_path, f"files[{i}].file")
+        data = read_regular_bytes(path, "QASM file", max_bytes=MAX_QASM_BYTES,
+                                  missing="listed in the manifest but missing")
         try:
-            with open(path, encoding="utf-8") as fh:
-                text = fh.read()
-        except FileNotFoundError:
-            raise InputError("listed in the manifest but missing", file=path) from None
-        except (OSError, UnicodeDecodeError) as exc:
-            raise InputError(f"cannot read QASM file: {exc}", file=path) from None
+            text = data.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            raise InputError(f"cannot read QASM file: not UTF-8 ({exc.reason} at byte {exc.start})",
+                             file=path) from None
+        sha = hashlib.sha256(data).hexdigest()
+        edited = sha != e["sha256"]
+        if edited and not accept_edited:
+            raise InputError(f"changed since it was compiled (sha256 {sha[:12]}..., the manifest says "
+                             f"{e['sha256'][:12]}...); recompile, or pass --accept-edited to run it as it is "
+                             "now", file=path)
         entries.append(OracleEntry(i, e["file"], path, tuple(e["pixel"]), e["channel"], e["objective"],
-                                   e["num_qubits"], float(e["value_scale"]), target, content_key(text)))
+                                   e["num_qubits"], float(e["value_scale"]), target, content_key(text),
+                                   sha, e["sha256"], edited))
     return manifest, entries
 
 

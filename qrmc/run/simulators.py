@@ -10,6 +10,8 @@ from qiskit import QuantumCircuit
 from qiskit.circuit import ControlledGate
 from qiskit.circuit.library import MCPhaseGate, MCXGate
 
+from qrmc.errors import InputError
+
 __all__ = ["Simulator", "AerSimulatorBackend", "aer_ready"]
 
 
@@ -83,7 +85,7 @@ class AerSimulatorBackend(Simulator):
 
     def probability(self, qc: QuantumCircuit, objective: int) -> float:
         if self.noise_model is not None:
-            raise ValueError("exact probabilities ignore noise; use circuit mode with --noise")
+            raise InputError("exact probabilities ignore noise; use circuit mode with --noise")
         run = qc.copy()
         run.save_probabilities([objective])
         probs = np.asarray(self.backend.run(run).result().data()["probabilities"], float)
