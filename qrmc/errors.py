@@ -37,6 +37,9 @@ class InputError(QrmcError, ValueError):
         what = f"{field}: " if field else ""
         super().__init__(f"{where}{what}{message}")
 
+    def __reduce__(self):  # keep file, field and line across process boundaries (worker pools)
+        return (_rebuild, (type(self), self.message, {"file": self.file, "field": self.field, "line": self.line}))
+
 
 class RunFailure(QrmcError):
     """A failure while running (simulator crash, I/O error mid-run); names the file when known."""
@@ -47,3 +50,10 @@ class RunFailure(QrmcError):
         self.file = file
         self.message = message
         super().__init__(f"{file}: {message}" if file else message)
+
+    def __reduce__(self):
+        return (_rebuild, (type(self), self.message, {"file": self.file}))
+
+
+def _rebuild(cls, message, kwargs):
+    return cls(message, **kwargs)

@@ -5,16 +5,19 @@ from __future__ import annotations
 import os
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from qrmc.errors import InputError
+from qrmc.errors import InputError, QrmcError, RunFailure
 from .estimators import Budget, make_estimator
-from qrmc.files.atomic import write_json_atomic
+from qrmc.files.atomic import save_npy_atomic, sha256_file, write_json_atomic
+from qrmc.files.manifest import MANIFEST_NAME
+from .lock import LOCK_NAME, folder_lock
 from .oracle_files import OracleEntry, load_oracle, read_oracles
+from .preflight import check_results_folder, check_settings, check_workers, load_noise, parse_oracles
 from .results import ResultLog, assemble_lightmap
-from .samplers import MODES, CircuitSampler, ExactSampler, GroverCircuits
+from .samplers import CircuitSampler, ExactSampler, GroverCircuits
 
 __all__ = ["RunSettings", "run_folder", "estimate_group", "RunSummary"]
 
@@ -41,35 +44,39 @@ class RunSummary:
     seconds: float
     simulations: int
     skipped: int
+    recomputed: dict = field(default_factory=dict)  # file -> why its old record was not reused
+    edited: tuple = ()  # files run as they are now although their hash differs from the manifest's
 
 
 _SIMULATORS: dict = {}  # one per noise model and process
 
 
-def _load_noise(path):
-    """An Aer NoiseModel from the JSON of NoiseModel.to_dict(); InputError naming the file if not."""
-    import json
-    from qiskit_aer.noise import NoiseModel
-    try:
-        with open(path, encoding="utf-8") as fh:
-            return NoiseModel.from_dict(json.load(fh))
-    except (OSError, ValueError, KeyError, TypeError) as exc:
-        raise InputError(f"not an Aer noise model (NoiseModel.to_dict() JSON): {exc}", file=path) from None
-
-
 def _simulator(noise_path):
     if noise_path not in _SIMULATORS:
         from .simulators import AerSimulatorBackend
-        noise = _load_noise(noise_path) if noise_path else None
+        noise = load_noise(noise_path) if noise_path else None
         _SIMULATORS[noise_path] = AerSimulatorBackend(noise_model=noise)
     return _SIMULATORS[noise_path]
 
 
-def estimate_group(group: list[OracleEntry], settings: RunSettings) -> list[dict]:
-    """One oracle content, simulated once; each pixel sharing it gets its own estimate and stream."""
+def estimate_group(group: list[OracleEntry], settings: RunSettings, oracle=None) -> list[dict]:
+    """One oracle content, simulated once; each pixel sharing it gets its own estimate and stream.
+
+    `oracle` is the parsed circuit of group[0] (parse_oracles); None reads it here.  A failure of
+    the simulator or estimator is a RunFailure naming the file.
+    """
+    try:
+        return _estimate_group(group, settings, oracle)
+    except QrmcError:
+        raise
+    except Exception as exc:
+        raise RunFailure(f"simulation failed: {type(exc).__name__}: {exc}", file=group[0].path) from exc
+
+
+def _estimate_group(group, settings, oracle):
     sim = _simulator(settings.noise)
     t0 = time.perf_counter()
-    oracle = sim.prepare(load_oracle(group[0]))
+    oracle = sim.prepare(load_oracle(group[0]) if oracle is None else oracle)
     objective = group[0].objective
     exact_a = sim.probability(oracle, objective) if settings.noise is None else None
     setup = time.perf_counter() - t0
@@ -89,7 +96,7 @@ def estimate_group(group: list[OracleEntry], settings: RunSettings) -> list[dict
         est = make_estimator(settings.estimator).estimate(sampler, budget)
         scale = entry.value_scale
         out.append({
-            "file": entry.file, "pixel": list(entry.pixel), "channel": entry.channel,
+            "file": entry.file, "pixel": list(entry.pixel), "channel": entry.channel, "sha256": entry.sha256,
             "estimate": est.value, "ci": [est.ci_low, est.ci_high],
             "value": scale * est.value, "value_ci": [scale * est.ci_low, scale * est.ci_high],
             "exact_a": exact_a, "exact_value": None if exact_a is None else scale * exact_a,
@@ -100,61 +107,90 @@ def estimate_group(group: list[OracleEntry], settings: RunSettings) -> list[dict
 
 
 def run_folder(folder, settings: RunSettings, out_dir=None, *, workers: int = 1, fresh: bool = False,
-               progress=None) -> RunSummary:
-    if settings.mode not in MODES:
-        raise InputError(f"unknown mode '{settings.mode}'; expected one of {', '.join(MODES)}", field="--mode")
-    if settings.noise and settings.mode != "circuit":
-        raise InputError("a noise model needs --mode circuit", field="--noise")
-    if not settings.reuse_states and settings.mode != "circuit":
-        raise InputError("running circuits from scratch needs --mode circuit", field="--from-scratch")
-    if settings.noise:
-        _load_noise(settings.noise)
-    make_estimator(settings.estimator)  # unknown names fail before any work
-    Budget(epsilon=settings.epsilon, max_oracle_calls=settings.max_oracle_calls, confidence=settings.confidence)
+               accept_edited: bool = False, progress=None) -> RunSummary:
+    """Simulate and estimate every oracle of a compile folder into out_dir (default FOLDER/run).
+
+    Everything is checked before the first result is written: settings, the manifest, every file's
+    hash, the results folder (locked against a second run) and every oracle still to run, parsed.
+    """
+    check_settings(settings)
+    check_workers(workers)
     start = time.perf_counter()
-    manifest, entries = read_oracles(folder)
-    out_dir = os.fspath(out_dir or os.path.join(os.fspath(folder), "run"))
-    log = ResultLog(out_dir, {"source": os.path.abspath(os.fspath(folder)), **settings.to_dict()}, fresh=fresh)
+    manifest, entries = read_oracles(folder, accept_edited=accept_edited)
+    folder = os.fspath(folder)
+    default_out = out_dir is None
+    out_dir = os.fspath(out_dir or os.path.join(folder, "run"))
+    check_results_folder(folder, out_dir, default=default_out)
+    created = not os.path.lexists(out_dir)
+    os.makedirs(out_dir, exist_ok=True)
+    try:
+        with folder_lock(out_dir):
+            return _run_locked(folder, manifest, entries, settings, out_dir, workers, fresh, progress, start)
+    except InputError:
+        if created:  # refused before any result: leave nothing behind
+            _remove_if_only_lock(out_dir)
+        raise
+
+
+def _remove_if_only_lock(out_dir) -> None:
+    try:
+        if os.listdir(out_dir) == [LOCK_NAME]:
+            os.remove(os.path.join(out_dir, LOCK_NAME))
+        os.rmdir(out_dir)
+    except OSError:
+        pass
+
+
+def _run_locked(folder, manifest, entries, settings, out_dir, workers, fresh, progress, start) -> RunSummary:
+    source = {"folder": os.path.abspath(folder), "scene_sha256": manifest["scene"].get("sha256"),
+              "manifest_sha256": sha256_file(os.path.join(folder, MANIFEST_NAME))}
+    log = ResultLog(out_dir, {"source": source["folder"], **settings.to_dict()}, entries, source=source,
+                    fresh=fresh)
     todo = [e for e in entries if e.file not in log.done]
     groups: dict[str, list[OracleEntry]] = {}
     for e in todo:
         groups.setdefault(e.key, []).append(e)
+    jobs = list(groups.values())
+    oracles = parse_oracles(jobs, workers=workers)  # a bad file is found before any result is written
+    edited = [e for e in entries if e.edited]
+    log.commit([{"file": e.file, "manifest_sha256": e.manifest_sha256, "sha256": e.sha256} for e in edited])
     if progress is not None:
         progress.start(len(todo))
-    jobs = list(groups.values())
+
+    def record(recs):
+        for rec in recs:
+            log.append(rec)
+            if progress is not None:
+                progress.advance()
+
+    # The pool block: one task per distinct oracle, results appended as each finishes.
     if workers <= 1 or len(jobs) <= 1:
-        for group in jobs:
-            for rec in estimate_group(group, settings):
-                log.append(rec)
-                if progress is not None:
-                    progress.advance()
+        for group, oracle in zip(jobs, oracles):
+            record(estimate_group(group, settings, oracle))
     else:
         with ProcessPoolExecutor(max_workers=workers) as pool:
-            futures = [pool.submit(estimate_group, g, settings) for g in jobs]
+            futures = [pool.submit(estimate_group, g, settings, o) for g, o in zip(jobs, oracles)]
             try:
                 for fut in as_completed(futures):
-                    for rec in fut.result():
-                        log.append(rec)
-                        if progress is not None:
-                            progress.advance()
+                    record(fut.result())
             except BaseException:
                 for f in futures:
                     f.cancel()
                 raise
     records = [log.done[e.file] for e in entries if e.file in log.done]
     size = manifest["scene"]["size"]
-    _save_npy(os.path.join(out_dir, "lightmap.npy"), assemble_lightmap(size, records, "value"))
-    if settings.noise is None:
-        _save_npy(os.path.join(out_dir, "lightmap_exact.npy"), assemble_lightmap(size, records, "exact_value"))
-    seconds = time.perf_counter() - start
-    write_json_atomic(os.path.join(out_dir, "summary.json"), {
-        "files": len(records), "simulations": len(jobs), "resumed": len(entries) - len(todo),
-        "seconds": seconds, "oracle_calls": int(sum(r["oracle_calls"] for r in records)),
-        **settings.to_dict()})
-    return RunSummary(out_dir, records, seconds, len(jobs), len(entries) - len(todo))
-
-
-def _save_npy(path, array) -> None:
-    tmp = path + ".tmp.npy"
-    np.save(tmp, array)
-    os.replace(tmp, path)
+    try:
+        save_npy_atomic(os.path.join(out_dir, "lightmap.npy"), assemble_lightmap(size, records, "value"))
+        if settings.noise is None:
+            save_npy_atomic(os.path.join(out_dir, "lightmap_exact.npy"),
+                            assemble_lightmap(size, records, "exact_value"))
+        seconds = time.perf_counter() - start
+        write_json_atomic(os.path.join(out_dir, "summary.json"), {
+            "files": len(records), "simulations": len(jobs), "resumed": len(entries) - len(todo),
+            "recomputed": len(log.recomputed), "accepted_edits": [e.file for e in edited],
+            "seconds": seconds, "oracle_calls": int(sum(r["oracle_calls"] for r in records)),
+            **settings.to_dict()})
+    except OSError as exc:
+        raise RunFailure(f"cannot write results: {exc}", file=out_dir) from None
+    return RunSummary(out_dir, records, seconds, len(jobs), len(entries) - len(todo), dict(log.recomputed),
+                      tuple(e.file for e in edited))
