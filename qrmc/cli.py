@@ -8,7 +8,8 @@ import sys
 import click
 
 from qrmc import __version__
-from .errors import EXIT_INPUT, QrmcError
+from .cli_types import NON_NEGATIVE_INT, OPEN_UNIT, POSITIVE_INT
+from .errors import EXIT_FAILURE, EXIT_INPUT, InputError, QrmcError
 
 __all__ = ["main", "cli"]
 
@@ -19,7 +20,7 @@ class QrmcGroup(click.Group):
             return super().invoke(ctx)
         except QrmcError as exc:
             click.echo(f"qrmc: error: {exc}", err=True)
-            ctx.exit(exc.exit_code)
+            ctx.exit(EXIT_INPUT if isinstance(exc, InputError) else EXIT_FAILURE)
 
 
 @click.group(cls=QrmcGroup, context_settings={"help_option_names": ["-h", "--help"]})
@@ -121,23 +122,27 @@ def stats_cmd(folder, as_json):
               help="exact: one simulation of A, outcomes of Q^k A drawn from its exact distribution; "
                    "circuit: Q^k A run with shots in Aer, as hardware would.")
 @click.option("--estimator", type=click.Choice(["fae", "iqae", "mlae", "mc"]), default="iqae", show_default=True)
-@click.option("--epsilon", type=float, default=None, help="Target half-width of the confidence interval on a.")
-@click.option("--max-oracle-calls", type=int, default=None, help="Budget of oracle calls per pixel and channel.")
-@click.option("--confidence", type=float, default=0.95, show_default=True)
-@click.option("--seed", type=int, default=0, show_default=True, help="Master seed; every pixel gets its own stream.")
+@click.option("--epsilon", type=OPEN_UNIT, default=None, help="Target half-width of the confidence interval on a.")
+@click.option("--max-oracle-calls", type=POSITIVE_INT, default=None,
+              help="Budget of oracle calls per pixel and channel.")
+@click.option("--confidence", type=OPEN_UNIT, default=0.95, show_default=True)
+@click.option("--seed", type=NON_NEGATIVE_INT, default=0, show_default=True,
+              help="Master seed; every pixel gets its own stream.")
 @click.option("--noise", type=click.Path(dir_okay=False, exists=True), default=None,
               help="Aer noise model (JSON of NoiseModel.to_dict()); needs --mode circuit.")
 @click.option("--from-scratch", is_flag=True,
               help="Circuit mode: run every Q^k A from |0...0> instead of continuing from the kept "
                    "statevector of a smaller k (same distribution, many times slower).")
-@click.option("--workers", type=int, default=1, show_default=True, help="Processes, one oracle each.")
+@click.option("--workers", type=POSITIVE_INT, default=1, show_default=True, help="Processes, one oracle each.")
 @click.option("-o", "--out", "out_dir", type=click.Path(file_okay=False), default=None,
               help="Results folder (default FOLDER/run/).")
 @click.option("--fresh", is_flag=True, help="Discard earlier results in the results folder.")
+@click.option("--accept-edited", is_flag=True,
+              help="Run QASM files whose sha256 differs from the manifest's (recorded in run.json).")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def run_cmd(folder, mode, estimator, epsilon, max_oracle_calls, confidence, seed, noise, from_scratch, workers,
-            out_dir, fresh, as_json, quiet):
+            out_dir, fresh, accept_edited, as_json, quiet):
     """Simulate every oracle in FOLDER (a `qrmc compile` output) and estimate every pixel.
 
     Writes results.jsonl (one line per pixel and channel, appended as each finishes: a rerun resumes),
@@ -150,14 +155,17 @@ def run_cmd(folder, mode, estimator, epsilon, max_oracle_calls, confidence, seed
     """
     from .progress import TqdmProgress
     from .run import RunSettings, run_folder
+    from .run.preflight import check_settings
 
     if epsilon is None and max_oracle_calls is None:
         epsilon = 0.01
     settings = RunSettings(mode=mode, estimator=estimator, epsilon=epsilon, max_oracle_calls=max_oracle_calls,
                            confidence=confidence, seed=seed, noise=noise, reuse_states=not from_scratch)
+    check_settings(settings)
     bar = TqdmProgress("estimating", enabled=not quiet and not as_json)
     try:
-        summary = run_folder(folder, settings, out_dir, workers=workers, fresh=fresh, progress=bar)
+        summary = run_folder(folder, settings, out_dir, workers=workers, fresh=fresh, accept_edited=accept_edited,
+                             progress=bar)
     finally:
         bar.close()
     recs = summary.records
@@ -165,10 +173,18 @@ def run_cmd(folder, mode, estimator, epsilon, max_oracle_calls, confidence, seed
     errs = [r["estimate"] - r["exact_a"] for r in recs if r.get("exact_a") is not None]
     doc = {"out_dir": summary.out_dir, "files": len(recs), "simulations": summary.simulations,
            "resumed": summary.skipped, "seconds": summary.seconds, "oracle_calls": calls,
-           "rmse_vs_exact_a": (sum(e * e for e in errs) / len(errs)) ** 0.5 if errs else None}
+           "rmse_vs_exact_a": (sum(e * e for e in errs) / len(errs)) ** 0.5 if errs else None,
+           "recomputed": summary.recomputed, "accepted_edits": list(summary.edited)}
     if as_json:
         click.echo(json.dumps(doc, indent=2))
         return
+    if summary.edited:
+        click.echo(f"accepted {len(summary.edited)} edited file(s) whose sha256 differs from the manifest "
+                   f"(recorded in run.json): {', '.join(summary.edited[:5])}{' ...' if len(summary.edited) > 5 else ''}")
+    if summary.recomputed:
+        reasons = sorted(set(summary.recomputed.values()))
+        click.echo(f"recomputed {len(summary.recomputed)} earlier result(s) that could not be reused: "
+                   f"{'; '.join(reasons[:3])}")
     click.echo(f"estimated {len(recs)} pixel-channels ({summary.simulations} simulations, "
                f"{summary.skipped} resumed) in {summary.seconds:.1f} s, {calls} oracle calls")
     if errs:
@@ -212,7 +228,7 @@ def grover_cmd(folder, powers, out_dir, profile, quiet):
 @click.argument("folder", type=click.Path(file_okay=False))
 @click.option("--counts", "counts_path", type=click.Path(dir_okay=False), required=True,
               help="Counts measured anywhere (format qrmc-counts/1, docs/providers.md).")
-@click.option("--confidence", type=float, default=0.95, show_default=True)
+@click.option("--confidence", type=OPEN_UNIT, default=0.95, show_default=True)
 @click.option("-o", "--out", "out_dir", type=click.Path(file_okay=False), default=None,
               help="Output folder (default FOLDER/estimate/).")
 @click.option("--json", "as_json", is_flag=True, help="Print the estimates as JSON.")
@@ -231,14 +247,16 @@ def estimate_cmd(folder, counts_path, confidence, out_dir, as_json):
         return
     click.echo(f"estimated {doc['estimated']} oracles ({doc['without_counts']} had no counts) -> "
                f"{doc['out_dir']}/estimates.jsonl, lightmap.npy")
+    for warning in doc.get("warnings", []):
+        click.echo(f"warning: {warning}")
 
 
 @cli.command("reference")
 @click.argument("scene", type=click.Path(dir_okay=False))
 @click.option("--method", type=click.Choice(["exponential", "montecarlo"]), default="exponential", show_default=True,
               help="exponential: exact expectation over every branch; montecarlo: N sampled walks per pixel.")
-@click.option("--samples", type=int, default=1000, show_default=True, help="Paths per pixel (montecarlo).")
-@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--samples", type=POSITIVE_INT, default=1000, show_default=True, help="Paths per pixel (montecarlo).")
+@click.option("--seed", type=NON_NEGATIVE_INT, default=0, show_default=True)
 @click.option("-o", "--out", "out_path", type=click.Path(dir_okay=False), default=None,
               help="Where to write the light map (.npy; default renders/<scene>/reference-<method>.npy).")
 @click.option("--json", "as_json", is_flag=True, help="Print the light map as JSON.")
@@ -280,9 +298,9 @@ def reference_cmd(scene, method, samples, seed, out_path, as_json):
               help="Output folder (default renders/<scene name>/).")
 @click.option("--mode", type=click.Choice(["exact", "circuit"]), default="exact", show_default=True)
 @click.option("--estimator", type=click.Choice(["fae", "iqae", "mlae", "mc"]), default="iqae", show_default=True)
-@click.option("--epsilon", type=float, default=0.005, show_default=True, help="Target CI half-width on a.")
-@click.option("--seed", type=int, default=0, show_default=True)
-@click.option("--workers", type=int, default=2, show_default=True)
+@click.option("--epsilon", type=OPEN_UNIT, default=0.005, show_default=True, help="Target CI half-width on a.")
+@click.option("--seed", type=NON_NEGATIVE_INT, default=0, show_default=True)
+@click.option("--workers", type=POSITIVE_INT, default=2, show_default=True)
 @click.option("--fresh", is_flag=True, help="Discard earlier results instead of resuming.")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 @click.option("--quiet", is_flag=True, help="No progress bars.")
@@ -297,7 +315,10 @@ def render_cmd(scene, out_dir, mode, estimator, epsilon, seed, workers, fresh, a
     from qrmc.report.render import render_scene
     from .run import RunSettings
 
+    from .run.preflight import check_settings
+
     settings = RunSettings(mode=mode, estimator=estimator, epsilon=epsilon, seed=seed)
+    check_settings(settings)  # before the compile: bad options cost no work
     bars = [TqdmProgress(d, enabled=not quiet and not as_json) for d in ("compiling", "estimating")]
     try:
         res = render_scene(scene, out_dir, settings=settings, workers=workers, fresh=fresh,

@@ -152,11 +152,11 @@ def test_resume_after_interrupt_and_torn_line(tiny_dir, tmp_path, monkeypatch):
     real = run_mod.estimate_group
     calls = {"n": 0}
 
-    def flaky(group, s):
+    def flaky(group, s, *rest):
         calls["n"] += 1
         if calls["n"] == 4:
             raise KeyboardInterrupt
-        return real(group, s)
+        return real(group, s, *rest)
 
     monkeypatch.setattr(run_mod, "estimate_group", flaky)
     out = tmp_path / "part"

@@ -97,8 +97,12 @@ def check_manifest(doc, path: str, *, targets=None, profiles=None) -> dict:
     errors = sorted(_schema_validator().iter_errors(doc), key=lambda e: (list(map(str, e.absolute_path)), e.message))
     if errors:
         err = errors[0]
+        where = list(err.absolute_path)
+        if err.validator == "required" and isinstance(err.instance, dict):
+            missing = [k for k in err.validator_value if k not in err.instance]
+            raise InputError("missing", file=path, field=_field(where + missing[:1]))
         raise InputError(f"{_short(err.instance)} does not fit the manifest schema ({err.validator}: "
-                         f"{_short(err.validator_value)})", file=path, field=_field(err.absolute_path))
+                         f"{_short(err.validator_value)})", file=path, field=_field(where))
     for key, known in (("target", targets), ("profile", profiles)):
         if known is not None and key in doc and doc[key] not in known:
             raise InputError(f"unknown {key} {_short(doc[key])}; expected one of {', '.join(known)}",

@@ -79,7 +79,7 @@ def check_settings(settings) -> None:
         load_noise(settings.noise)
 
 
-def check_results_folder(folder, out_dir, *, default: bool) -> None:
+def check_results_folder(folder, out_dir, *, default: bool, names=WRITTEN_NAMES) -> None:
     """The results folder may be written: a folder (or absent), the default one inside the compile
     folder even through links, and no file qrmc writes there a symbolic link."""
     if os.path.lexists(out_dir) and not os.path.isdir(out_dir):
@@ -90,7 +90,7 @@ def check_results_folder(folder, out_dir, *, default: bool) -> None:
         if os.path.commonpath([root, real]) != root:
             raise InputError(f"is a link that leads outside the compile folder (to {real}); qrmc writes "
                              "through no link: remove it or pass --out", file=out_dir)
-    for name in WRITTEN_NAMES:
+    for name in names:
         path = os.path.join(out_dir, name)
         if os.path.islink(path):
             raise InputError(f"is a symbolic link (to {os.readlink(path)}); qrmc never writes through links: "
