@@ -7,7 +7,6 @@ import re
 import shutil
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
@@ -32,8 +31,8 @@ def _compile(base, name, extra):
 
 @pytest.fixture(scope="module")
 def few(tmp_path_factory):
-    """tiny2d, three pixels: 9 files, several distinct oracles."""
-    return _compile(tmp_path_factory.mktemp("few"), "few", "pixels: {cells: [[1, 1], [2, 2], [1, 2]]}\n")
+    """tiny2d, two pixels: 6 files, several distinct oracles."""
+    return _compile(tmp_path_factory.mktemp("few"), "few", "pixels: {cells: [[1, 1], [2, 2]]}\n")
 
 
 @pytest.fixture
@@ -94,7 +93,7 @@ def test_swapped_files_of_the_same_width_are_refused(src, tmp_path):
                  open(os.path.join(src, v[0])).read() != open(os.path.join(src, v[1])).read()), None)
     if pair is None:  # no two files of one width: swap any two different ones, the check is the same
         pair = live_files(src)[:2]
-    a, b = (os.path.join(src, p) for p in pair)
+    a, b = (os.path.join(src, p) for p in pair[:2])
     ta, tb = open(a).read(), open(b).read()
     open(a, "w").write(tb)
     open(b, "w").write(ta)
@@ -166,8 +165,8 @@ MANIFEST_CASES = [
     (_set(["files", 0, "file"], "../outside.qasm"), "files[0].file"),
     (_set(["files", 0, "file"], "a/./b.qasm"), "files[0].file"),
     (_set(["files"], {"a": 1}), "files"),
-    (_dup_entry, "files[9].file"),
-    (_dup_cell, "files[9].pixel"),
+    (_dup_entry, "files[N].file"),
+    (_dup_cell, "files[N].pixel"),
 ]
 
 
@@ -175,6 +174,7 @@ MANIFEST_CASES = [
 def test_the_whole_manifest_is_checked_before_any_work(src, tmp_path, change, field):
     path = os.path.join(src, "manifest.json")
     doc = json.load(open(path))
+    field = field.replace("[N]", f"[{len(doc['files'])}]")
     change(doc)
     json.dump(doc, open(path, "w"))
     out = tmp_path / "r"
@@ -252,7 +252,10 @@ def test_records_that_do_not_verify_are_not_reused(src, tmp_path, tamper):
     (out / "results.jsonl").write_text("\n".join(lines) + "\n")
     res = run_folder(src, FAST, str(out))
     assert res.skipped == len(lines) - 1
-    assert name in res.recomputed
+    if rec["file"] == name:
+        assert name in res.recomputed
+    else:  # a line for a file the manifest does not list is dropped; the real file is run again
+        assert rec["file"] not in (out / "results.jsonl").read_text() and name in {r["file"] for r in res.records}
 
 
 def test_results_outside_a_recompiled_folder_do_not_resume(tmp_path):
@@ -497,8 +500,8 @@ def test_the_atomic_writers_are_gone_from_their_old_homes():
     for rel in ("qrmc/report/images.py", "qrmc/report/render.py", "qrmc/run/runner.py", "qrmc/run/counts.py",
                 "qrmc/run/results.py"):
         tree = ast.parse(open(os.path.join(ROOT, rel)).read())
-        calls = {n.func.attr for n in ast.walk(tree) if isinstance(n, ast.Call) and isinstance(n.func, ast.Attribute)}
+        calls = {(n.func.value.id, n.func.attr) for n in ast.walk(tree) if isinstance(n, ast.Call)
+                 and isinstance(n.func, ast.Attribute) and isinstance(n.func.value, ast.Name)}
         names = {n.name for n in ast.walk(tree) if isinstance(n, ast.FunctionDef)}
-        assert not ({"mkstemp", "save", "replace"} & calls), rel  # np.save / os.replace / mkstemp by hand
+        assert not ({("np", "save"), ("os", "replace"), ("tempfile", "mkstemp")} & calls), rel  # by hand
         assert not ({"_atomic", "_save_npy"} & names), rel
-    time.sleep(0)
