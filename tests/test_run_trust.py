@@ -497,9 +497,12 @@ def test_every_writer_follows_one_permission_rule(src, tmp_path):
 
 def test_the_atomic_writers_are_gone_from_their_old_homes():
     import ast
+
+    import qrmc
+    pkg = os.path.dirname(os.path.dirname(os.path.abspath(qrmc.__file__)))  # the qrmc under test
     for rel in ("qrmc/report/images.py", "qrmc/report/render.py", "qrmc/run/runner.py", "qrmc/run/counts.py",
                 "qrmc/run/results.py"):
-        tree = ast.parse(open(os.path.join(ROOT, rel)).read())
+        tree = ast.parse(open(os.path.join(pkg, rel)).read())
         calls = {(n.func.value.id, n.func.attr) for n in ast.walk(tree) if isinstance(n, ast.Call)
                  and isinstance(n.func, ast.Attribute) and isinstance(n.func.value, ast.Name)}
         names = {n.name for n in ast.walk(tree) if isinstance(n, ast.FunctionDef)}
