@@ -15,8 +15,11 @@ class QrmcError(Exception):
     exit_code = EXIT_FAILURE
 
 
-class InputError(QrmcError):
-    """Bad input: names the file, the field (and line when known) and what was expected."""
+class InputError(QrmcError, ValueError):
+    """Bad input: names the file, the field (and line when known) and what was expected.
+
+    Also a ValueError, so library callers that catch ValueError for bad arguments keep working.
+    """
 
     exit_code = EXIT_INPUT
 
@@ -34,8 +37,23 @@ class InputError(QrmcError):
         what = f"{field}: " if field else ""
         super().__init__(f"{where}{what}{message}")
 
+    def __reduce__(self):  # keep file, field and line across process boundaries (worker pools)
+        return (_rebuild, (type(self), self.message, {"file": self.file, "field": self.field, "line": self.line}))
+
 
 class RunFailure(QrmcError):
-    """A failure while running (simulator crash, I/O error mid-run)."""
+    """A failure while running (simulator crash, I/O error mid-run); names the file when known."""
 
     exit_code = EXIT_FAILURE
+
+    def __init__(self, message: str, *, file: str | None = None):
+        self.file = file
+        self.message = message
+        super().__init__(f"{file}: {message}" if file else message)
+
+    def __reduce__(self):
+        return (_rebuild, (type(self), self.message, {"file": self.file}))
+
+
+def _rebuild(cls, message, kwargs):
+    return cls(message, **kwargs)
