@@ -63,12 +63,15 @@ def _print_stats(stats: dict, out) -> None:
               help="compact keeps ctrl @ modifiers; portable decomposes to U and cx.")
 @click.option("--target", type=click.Choice(["openqasm", "braket"]), default="openqasm", show_default=True,
               help="braket: Amazon Braket's built-in gate names, no stdgates include.")
+@click.option("--table-dir", "table_dirs", multiple=True, type=click.Path(file_okay=False),
+              help="Also allow `directions: {file: ...}` tables from this folder (default: only the scene's).")
 @click.option("--json", "as_json", is_flag=True, help="Print the statistics as JSON.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
-def compile_cmd(scene, out_dir, profile, target, as_json, quiet):
+def compile_cmd(scene, out_dir, profile, target, table_dirs, as_json, quiet):
     """Compile SCENE (YAML) into one OpenQASM 3 oracle per pixel and channel.
 
     Writes DIR/px_<x>_<y>_<channel>.qasm, DIR/manifest.json and DIR/stats.json, all or nothing.
+    DIR is replaced only if it is missing, empty or an earlier compile's output.
 
     \b
     Example:
@@ -79,13 +82,17 @@ def compile_cmd(scene, out_dir, profile, target, as_json, quiet):
 
     bar = TqdmProgress("compiling", enabled=not quiet and not as_json)
     try:
-        result = compile_scene(scene, out_dir, profile=profile, target=target, progress=bar)
+        result = compile_scene(scene, out_dir, profile=profile, target=target, progress=bar,
+                               table_dirs=table_dirs)
     finally:
         bar.close()
     if as_json:
         click.echo(json.dumps({"out_dir": result.out_dir, "compile_seconds": result.seconds,
+                               "removed_stale_staging": list(result.cleaned),
                                "summary": result.stats["summary"]}, indent=2))
         return
+    for path in result.cleaned:
+        click.echo(f"  removed          {path} (left by an interrupted compile)")
     _print_stats(result.stats, sys.stdout)
     click.echo(f"  wrote            {len(result.manifest['files'])} files to {result.out_dir}/ "
                f"in {result.seconds:.1f} s")

@@ -201,3 +201,189 @@ def test_cli_exit_2_and_nothing_written(scene_file, tmp_path, mutation):
     assert "scene.yaml" in result.output
     assert not out.exists()
     assert not [p for p in os.listdir(tmp_path) if p.startswith(".out")]
+
+
+# --- issue 8: values that used to crash, budgets, file rules, echoes, duplicates ---------------------
+
+def load_err(path, **kw):
+    with pytest.raises(InputError) as info:
+        model = build_walk(load_scene(path, **kw))
+        check_walks(model)
+    return info.value
+
+
+@pytest.mark.parametrize("old, new, field", [
+    ("steps: 2", "steps:", "steps"),
+    ("name: t", "name:", "name"),
+    ('legend: {".": air, "#": wall, "L": light}', 'legend:\n  ".":\n  "#": wall\n  "L": light', "legend.."),
+    ("size: [4, 4]", "size:", "size"),
+    ("directions: compass8", "directions:", "directions"),
+    ("wall:  {type: lambertian, reflectance: 0.5}", "wall:", "materials.wall"),
+    ("reflectance: 0.5}", "reflectance: }", "materials.wall.reflectance"),
+])
+def test_empty_values_are_input_errors(scene_file, old, new, field):
+    assert old in GOOD
+    err = load_err(scene_file(GOOD.replace(old, new)))
+    assert err.file.endswith("scene.yaml") and err.field == field, str(err)
+
+
+@pytest.mark.parametrize("text", ["---\n", "", "# only a comment\n", "~\n", "null\n", "--- \n...\n"])
+def test_empty_documents(scene_file, text):
+    err = load_err(scene_file(text))
+    assert err.file.endswith("scene.yaml")
+
+
+@pytest.mark.parametrize("text", ["42\n", "[1, 2]\n", "just text\n", "!!binary aGVsbG8=\n"])
+def test_documents_that_are_not_mappings(scene_file, text):
+    err = load_err(scene_file(text))
+    assert "expected a mapping" in str(err)
+
+
+@pytest.mark.parametrize("size, words", [
+    ("[65536, 65536]", ["65536x65536 = 4294967296", "budget"]),   # used to allocate 32 GiB
+    ("[1024, 512]", ["budget"]),
+    ("[64, 64, 128]", ["budget"]),
+    (f"[{2 ** 70}, 2]", ["budget"]),                 # used to raise ValueError from numpy
+    (f"[{2 ** 600}, {2 ** 600}]", ["budget"]),
+])
+def test_size_beyond_voxel_budget(scene_file, size, words):
+    err = load_err(scene_file(GOOD.replace("size: [4, 4]", f"size: {size}")))
+    assert err.field == "size" and err.line == 2
+    for w in words:
+        assert w in str(err), str(err)
+    assert len(str(err)) < 400
+
+
+def test_qubit_budget(scene_file):
+    from qrmc.compile.scene.loader import MAX_QUBITS
+    text = (GOOD.replace("size: [4, 4]", "size: [512, 512]").replace("steps: 2", "steps: 16")
+            .replace("directions: compass8", "directions: circle:256\nfraction_bits: 8"))
+    err = load_err(scene_file(text))
+    assert err.field == "size" and f"budget is {MAX_QUBITS}" in str(err) and "78 qubits" in str(err)
+
+
+@pytest.mark.parametrize("name", ["tiny2d", "room2d", "mirror2d"])
+def test_qubit_budget_formula_matches_the_layout(name):
+    from conftest import scene_path
+    from qrmc.compile.circuit.assemble import make_layout
+    from qrmc.compile.scene.loader import walk_qubits
+    scene = load_scene(scene_path(name))
+    t = scene.directions
+    assert walk_qubits(scene.size, t.fraction_bits, t.count, scene.steps) == make_layout(build_walk(scene)).num_qubits
+
+
+def test_special_files_as_scene(tmp_path):
+    fifo = tmp_path / "fifo.yaml"
+    os.mkfifo(fifo)
+    for path in ("/dev/zero", str(fifo), str(tmp_path)):
+        err = load_err(path)  # used to read forever (MemoryError) or block on the FIFO
+        assert err.file == path and "regular file" in str(err)
+
+
+def test_scene_size_cap(tmp_path):
+    from qrmc.compile.scene.yamlnode import MAX_YAML_BYTES
+    big = tmp_path / "big.yaml"
+    big.write_text("# " + "x" * MAX_YAML_BYTES + "\n")
+    err = load_err(str(big))
+    assert "larger than" in str(err) and err.file == str(big)
+
+
+def test_not_utf8(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_bytes(b"name: \xff\xfe\n")
+    assert "UTF-8" in str(load_err(str(bad)))
+
+
+def test_special_files_as_direction_table(tmp_path, scene_file):
+    fifo = tmp_path / "dirs.yaml"
+    os.mkfifo(fifo)
+    (tmp_path / "dirs_folder").mkdir()
+    os.symlink("/dev/zero", tmp_path / "zero.yaml")
+    for rel in ("dirs.yaml", "dirs_folder", "zero.yaml"):
+        err = load_err(scene_file(GOOD.replace("directions: compass8", f"directions: {{file: {rel}}}")),
+                       table_dirs=["/dev"])
+        assert "regular file" in str(err), str(err)
+
+
+def test_long_name_refused(scene_file):
+    err = load_err(scene_file(GOOD.replace("name: t", "name: " + "n" * 250)))
+    assert err.field == "name" and "1 to 64" in str(err) and len(str(err)) < 300
+
+
+@pytest.mark.parametrize("written, value", [("1e-1", 0.1), ("1.0e-1", 0.1), ("1E-1", 0.1), (".5", 0.5),
+                                            ("5e-1", 0.5), ("+.25", 0.25), ("1.0e+0", 1.0)])
+def test_floats_as_users_write_them(scene_file, written, value):
+    scene = load_scene(scene_file(GOOD.replace("reflectance: 0.5}", f"reflectance: {written}}}", 1)))
+    assert scene.materials[1].reflectance == (value, value, value)
+
+
+def test_emission_1e6_is_a_number(scene_file):
+    scene = load_scene(scene_file(GOOD.replace("emission: 1.0", "emission: 1.0e6")))
+    assert scene.materials[2].emission == (1e6, 1e6, 1e6)
+
+
+def test_quoted_number_is_still_text(scene_file):
+    err = load_err(scene_file(GOOD.replace("reflectance: 0.5}", 'reflectance: "1e-1"}', 1)))
+    assert "expected a number" in str(err)
+
+
+def test_table_outside_the_scene_folder(scene_file):
+    err = load_err(scene_file(GOOD.replace("directions: compass8", "directions: {file: /etc/passwd}")))
+    assert err.field == "directions.file" and "outside the scene's folder" in str(err)
+    assert "root:" not in str(err)
+
+
+def test_table_paths_resolve_relative_to_the_scene(tmp_path, monkeypatch):
+    (tmp_path / "proj" / "tables").mkdir(parents=True)
+    (tmp_path / "other").mkdir()
+    vectors = "[[1, 0], [0, 1], [-1, 0], [0, -1]]\n"
+    (tmp_path / "proj" / "tables" / "d.yaml").write_text(vectors)
+    (tmp_path / "other" / "d.yaml").write_text(vectors)
+    scene = tmp_path / "proj" / "scene.yaml"
+    monkeypatch.chdir(tmp_path / "other")  # the current folder plays no part
+    scene.write_text(GOOD.replace("directions: compass8", "directions: {file: tables/d.yaml}"))
+    assert load_scene(str(scene)).directions.count == 4
+    scene.write_text(GOOD.replace("directions: compass8", "directions: {file: ../other/d.yaml}"))
+    assert "outside" in str(load_err(str(scene)))
+    assert load_scene(str(scene), table_dirs=[str(tmp_path / "other")]).directions.count == 4
+    os.symlink(tmp_path / "other" / "d.yaml", tmp_path / "proj" / "link.yaml")  # a link out is outside too
+    scene.write_text(GOOD.replace("directions: compass8", "directions: {file: link.yaml}"))
+    assert "outside" in str(load_err(str(scene)))
+
+
+def test_table_file_content_is_not_echoed(tmp_path):
+    secret = "s3cret-" + "y" * 500
+    (tmp_path / "d.yaml").write_text(secret + "\n")
+    scene = tmp_path / "scene.yaml"
+    scene.write_text(GOOD.replace("directions: compass8", "directions: {file: d.yaml}"))
+    err = load_err(str(scene))
+    assert "expected a list" in str(err) and "y" * 80 not in str(err) and "\u2026" in str(err)
+
+
+@pytest.mark.parametrize("old, new", [
+    ("steps: 2", "steps: " + "z" * 5000),
+    ("name: t", "name: " + "n" * 5000),
+    ("directions: compass8", "directions: circle:" + "9" * 5000),
+    ("directions: compass8", "directions: " + "q" * 5000),
+    ('"#": wall', '"#": ' + "w" * 5000),
+    ("steps: 2", "steps: 2\n" + "k" * 5000 + ": 1"),
+    ("reflectance: 0.5}", "reflectance: " + "9" * 5000 + "}"),
+])
+def test_no_error_echoes_a_long_value(scene_file, old, new):
+    assert old in GOOD
+    err = load_err(scene_file(GOOD.replace(old, new)))
+    assert len(str(err)) < 500, str(err)
+
+
+def test_duplicate_cells_refused(scene_file):
+    text = GOOD + "pixels: {cells: [[1, 1], [2, 1], [1, 1]]}\n"
+    err = load_err(scene_file(text))
+    assert err.field == "pixels.cells[2]" and err.line == 16
+    assert "duplicate cell [1, 1]" in str(err) and "line 16" in str(err)
+
+
+def test_duplicate_cells_cli_exit_2(scene_file, tmp_path):
+    path = scene_file(GOOD + "pixels:\n  cells:\n    - [1, 1]\n    - [1, 1]\n")
+    res = CliRunner().invoke(cli, ["compile", path, "-o", str(tmp_path / "out"), "--quiet"])
+    assert res.exit_code == 2 and "pixels.cells[1]" in res.output and ":19:" in res.output, res.output
+    assert not (tmp_path / "out").exists()

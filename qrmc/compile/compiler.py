@@ -15,6 +15,7 @@ from qrmc.qasm.targets import TARGETS
 from qrmc.errors import InputError
 from qrmc.files.atomic import sha256_file, sha256_text, staged_directory, write_json_atomic, write_text_atomic
 from qrmc.files.manifest import CHANNELS, MANIFEST_NAME, STATS_NAME
+from qrmc.files.output_folder import COMPILE_OUTPUT
 from .passes import PASSES, PassManager
 from qrmc.compile.scene.loader import load_scene
 from qrmc.qasm.gate_counts import file_stats, summarize
@@ -30,6 +31,7 @@ class CompileResult:
     manifest: dict
     stats: dict
     seconds: float
+    cleaned: tuple[str, ...] = ()  # stale staging folders of interrupted compiles, deleted first
 
 
 def default_out_dir(scene_name: str) -> str:
@@ -41,8 +43,9 @@ def qasm_file_name(pixel, channel: int) -> str:
 
 
 def compile_scene(scene_path, out_dir=None, *, profile: str = "portable", target: str = "openqasm",
-                  passes=PASSES, progress=None) -> CompileResult:
-    """Compile every pixel and channel.  Nothing is written unless the whole compile succeeds."""
+                  passes=PASSES, progress=None, table_dirs=()) -> CompileResult:
+    """Compile every pixel and channel.  Nothing is written unless the whole compile succeeds, and
+    `out_dir` is replaced only if it is missing, empty or an earlier compile's output (files/output_folder.py)."""
     if profile not in PROFILES:
         raise InputError(f"unknown profile '{profile}'; expected one of {', '.join(PROFILES)}", field="--profile")
     if target not in TARGETS:
@@ -52,7 +55,7 @@ def compile_scene(scene_path, out_dir=None, *, profile: str = "portable", target
                          "ctrl @ on non-adjacent qubits)", field="--profile")
     manager = PassManager(passes)
     start = time.perf_counter()
-    scene = load_scene(scene_path)
+    scene = load_scene(scene_path, table_dirs=table_dirs)
     model = build_walk(scene)
     check_walks(model)
     out_dir = out_dir or default_out_dir(scene.name)
@@ -61,7 +64,8 @@ def compile_scene(scene_path, out_dir=None, *, profile: str = "portable", target
     if progress is not None:
         progress.start(len(jobs))
     entries, per_file = [], {}
-    with staged_directory(out_dir) as stage:
+    cleaned: list[str] = []
+    with staged_directory(out_dir, rule=COMPILE_OUTPUT, protect=(scene.source,), cleaned=cleaned) as stage:
         for pixel, channel in jobs:
             oracle = manager.run(assemble(model, pixel, channel))
             qc = lower(oracle)
@@ -83,4 +87,4 @@ def compile_scene(scene_path, out_dir=None, *, profile: str = "portable", target
                  "compile_seconds": seconds, "summary": summarize(per_file), "files": per_file}
         write_json_atomic(os.path.join(stage, STATS_NAME), stats)
         write_json_atomic(os.path.join(stage, MANIFEST_NAME), manifest)  # last: marks completeness
-    return CompileResult(out_dir=out_dir, manifest=manifest, stats=stats, seconds=seconds)
+    return CompileResult(out_dir=out_dir, manifest=manifest, stats=stats, seconds=seconds, cleaned=tuple(cleaned))

@@ -9,6 +9,8 @@ import shutil
 import tempfile
 from contextlib import contextmanager
 
+from qrmc.errors import InputError
+
 __all__ = ["write_text_atomic", "write_json_atomic", "staged_directory", "sha256_text", "sha256_file"]
 
 
@@ -53,23 +55,51 @@ def write_json_atomic(path, data) -> None:
 
 
 @contextmanager
-def staged_directory(final):
-    """Yield a temporary sibling folder; on success it replaces `final` whole, on error it vanishes."""
+def staged_directory(final, *, rule=None, protect=(), cleaned: list | None = None):
+    """Yield a temporary sibling folder; on success it replaces `final` whole, on error it vanishes.
+
+    `final` must be missing, an empty folder, or (with `rule`, an output_folder.OutputRule) a folder qrmc
+    wrote; anything else is an InputError before any work.  Staging folders that an interrupted run left
+    beside `final` are deleted first and their paths appended to `cleaned`."""
+    from .output_folder import (STAGING_MARKER, OutputRule, check_replaceable, clean_stale_stages, mark_stage,
+                                stage_prefixes)
+
     final = os.path.abspath(os.fspath(final))
     parent = os.path.dirname(final)
-    os.makedirs(parent, exist_ok=True)
-    stage = tempfile.mkdtemp(prefix=f".{os.path.basename(final)}.staging-", dir=parent)
-    os.chmod(stage, 0o777 & ~_umask())
+    check_replaceable(final, rule or OutputRule("a qrmc output"), protect)
     try:
-        yield stage
+        os.makedirs(parent, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"cannot create the output folder's parent: {exc.strerror}", file=parent) from None
+    removed = clean_stale_stages(final)
+    if cleaned is not None:
+        cleaned.extend(removed)
+    stage_prefix, old_prefix = stage_prefixes(final)
+    try:
+        stage = tempfile.mkdtemp(prefix=stage_prefix, dir=parent)
+    except OSError as exc:
+        raise InputError(f"cannot write beside the output folder: {exc.strerror}", file=parent) from None
+    try:
+        lock = mark_stage(stage, final, lock=True)
     except BaseException:
         shutil.rmtree(stage, ignore_errors=True)
         raise
-    old = None
-    if os.path.exists(final):
-        old = tempfile.mkdtemp(prefix=f".{os.path.basename(final)}.old-", dir=parent)
-        os.rmdir(old)
-        os.replace(final, old)
-    os.replace(stage, final)
+    try:
+        os.chmod(stage, 0o777 & ~_umask())
+        yield stage
+        old = None
+        if os.path.exists(final):
+            check_replaceable(final, rule or OutputRule("a qrmc output"), protect)  # it may have changed
+            old = tempfile.mkdtemp(prefix=old_prefix, dir=parent)
+            os.rmdir(old)
+            mark_stage(final, final, lock=False)  # so a kill before the rmtree below leaves a cleanable copy
+            os.replace(final, old)
+        os.replace(stage, final)
+        os.unlink(os.path.join(final, STAGING_MARKER))
+    except BaseException:
+        shutil.rmtree(stage, ignore_errors=True)
+        raise
+    finally:
+        os.close(lock)
     if old:
         shutil.rmtree(old, ignore_errors=True)

@@ -10,6 +10,7 @@ import numpy as np
 
 from qrmc.compile.compiler import compile_scene
 from qrmc.files.atomic import write_json_atomic
+from qrmc.files.output_folder import RENDER_OUTPUT, check_replaceable
 from .images import save_comparison_png, save_interpolated_png, save_lightmap_png
 from qrmc.reference import reference_lightmap
 from qrmc.run import RunSettings, run_folder
@@ -52,6 +53,7 @@ def render_scene(scene_path, out_dir=None, *, settings: RunSettings = RunSetting
     t0 = time.perf_counter()
     scene = load_scene(scene_path)
     out_dir = os.fspath(out_dir or os.path.join("renders", scene.name))
+    check_replaceable(out_dir, RENDER_OUTPUT, protect=(scene_path,))  # render writes into it; only if ours
     qasm_dir = os.path.join(out_dir, "qasm")
     compiled = compile_scene(scene_path, qasm_dir, profile="compact", progress=compile_progress)
     run = run_folder(qasm_dir, settings, os.path.join(out_dir, "run"), workers=workers, fresh=fresh,

@@ -6,6 +6,7 @@ import os
 
 from qrmc.qasm import emit_qasm, for_profile
 from qrmc.files.atomic import staged_directory, write_json_atomic, write_text_atomic
+from qrmc.files.output_folder import GROVER_OUTPUT
 from .grover import grover_power
 from .oracle_files import load_oracle, read_oracles
 
@@ -24,7 +25,7 @@ def write_grover_powers(folder, powers, out_dir, *, profile: str = "portable", p
     if progress is not None:
         progress.start(len(entries) * len(powers))
     listing = []
-    with staged_directory(out_dir) as stage:
+    with staged_directory(out_dir, rule=GROVER_OUTPUT) as stage:
         for entry in entries:
             oracle = load_oracle(entry)
             stem = entry.file[:-5] if entry.file.endswith(".qasm") else entry.file

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 
 import numpy as np
@@ -10,30 +11,45 @@ from qrmc.compile.walk.directions import (DirectionTable, DirectionTableError, b
                           resolution_problem, MAX_FRACTION_BITS)
 from qrmc.errors import InputError
 from .description import CHANNELS, MATERIAL_KINDS, Material, PixelSpec, Scene
-from .yamlnode import Node, load_yaml_file
+from .yamlnode import Node, excerpt, load_yaml_file
 
-__all__ = ["load_scene", "MAX_STEPS"]
+__all__ = ["load_scene", "walk_qubits", "MAX_STEPS", "MAX_VOXELS", "MAX_QUBITS", "MAX_NAME"]
 
 MAX_STEPS = 16
+# Budgets, checked before anything is allocated (docs/scene-format.md, "What is refused"):
+MAX_VOXELS = 1 << 18  # 64x64x64 or 512x512; the grid and the per-voxel walk tables stay a few MB
+MAX_QUBITS = 64  # widest oracle a scene may ask for (a statevector simulator stops near 30)
+MAX_NAME = 64  # characters of `name`: it becomes folder and staging-folder names
+MAX_TABLE_NAME = 32
+MAX_DIRECTIONS = 256  # as circle:256; the repeat check is quadratic
+MAX_DISPLACEMENT = 1 << 20  # voxels per step and axis, so that quantized shifts fit an int64
 TOP_KEYS = {"name", "size", "steps", "directions", "fraction_bits", "materials", "legend", "fill",
             "layers", "boxes", "normals", "pixels"}
 MATERIAL_KEYS = {"type", "reflectance", "emission"}
 
 
-def load_scene(path: str | os.PathLike) -> Scene:
+def load_scene(path: str | os.PathLike, *, table_dirs=()) -> Scene:
+    """Load and check a scene.  `directions: {file: ...}` may name a file in the scene's folder (or below)
+    or in one of `table_dirs` (folders the user named on the command line), nowhere else."""
     path = str(path)
     root = load_yaml_file(path)
     top = root.mapping(TOP_KEYS, required={"size", "steps", "directions", "materials"})
     lines = {k: n.line for k, n in top.items()}
 
     name = top["name"].string() if "name" in top else os.path.splitext(os.path.basename(path))[0]
-    if not name or not all(c.isalnum() or c in "-_" for c in name):
-        raise (top.get("name") or root).error(f"expected a name of letters, digits, '-' or '_', got {name!r}")
+    if not name or len(name) > MAX_NAME or not all(c.isascii() and (c.isalnum() or c in "-_") for c in name):
+        raise (top.get("name") or root).error(f"expected a name of 1 to {MAX_NAME} ASCII letters, digits, "
+                                              f"'-' or '_', got {excerpt(name)}")
     size = _size(top["size"])
     steps = top["steps"].integer(minimum=1)
     if steps > MAX_STEPS:
-        raise top["steps"].error(f"expected at most {MAX_STEPS} steps, got {steps}")
-    table = _directions(top["directions"], top.get("fraction_bits"), len(size), path)
+        raise top["steps"].error(f"expected at most {MAX_STEPS} steps, got {excerpt(steps)}")
+    table = _directions(top["directions"], top.get("fraction_bits"), len(size), path, table_dirs)
+    qubits = walk_qubits(size, table.fraction_bits, table.count, steps)
+    if qubits > MAX_QUBITS:
+        raise top["size"].error(f"this scene's oracles would need {qubits} qubits (size {list(size)}, "
+                                f"{table.fraction_bits} fraction bits, {table.count} directions, {steps} steps); "
+                                f"the budget is {MAX_QUBITS}")
     materials = _materials(top["materials"])
     index = {m.name: i for i, m in enumerate(materials)}
     grid = _grid(top, size, materials, index)
@@ -48,6 +64,13 @@ def load_scene(path: str | os.PathLike) -> Scene:
                  materials=materials, grid=grid, normal_overrides=normals, pixels=pixels, lines=lines)
 
 
+def walk_qubits(size, fraction_bits: int, directions: int, steps: int) -> int:
+    """Qubits of every oracle of the scene: position, dir, le1..les, lr1..lr(s-1), step, out (circuit/assemble.py)."""
+    position = sum(int(math.log2(n)) + fraction_bits for n in size)
+    step = max(1, math.ceil(math.log2(steps))) if steps > 1 else 0
+    return position + max(1, math.ceil(math.log2(directions))) + steps + (steps - 1) + step + 1
+
+
 def _size(node: Node) -> tuple[int, ...]:
     items = node.items()
     if len(items) not in (2, 3):
@@ -56,14 +79,32 @@ def _size(node: Node) -> tuple[int, ...]:
     for item in items:
         n = item.integer(minimum=1)
         if n < 2 or n & (n - 1):
-            raise item.error(f"each axis must be a power of two (2, 4, 8, ...), got {n}")
+            raise item.error(f"each axis must be a power of two (2, 4, 8, ...), got {excerpt(n)}")
         size.append(n)
+    if math.prod(size) > MAX_VOXELS:
+        total = math.prod(size)
+        shown = f"{'x'.join(map(str, size))} = {total} voxels" if total < 1 << 64 else "this size"
+        raise node.error(f"{shown} is beyond the budget of {MAX_VOXELS} voxels (e.g. 512x512 or 64x64x64)")
     return tuple(size)
 
 
-def _directions(node: Node, fb_node: Node | None, dims: int, scene_path: str) -> DirectionTable:
+def _table_file(node: Node, scene_path: str, table_dirs) -> str:
+    """Where a `directions: {file: ...}` table lives: relative to the scene, inside an allowed folder."""
+    rel = node.string()
+    full = os.path.join(os.path.dirname(os.path.abspath(scene_path)), os.path.expanduser(rel))
+    real = os.path.realpath(full)
+    allowed = [os.path.dirname(os.path.realpath(scene_path))] + [os.path.realpath(d) for d in table_dirs]
+    if not any(os.path.commonpath([real, d]) == d for d in allowed):
+        raise node.error(f"the table file {excerpt(rel)} is outside the scene's folder; pass "
+                         f"--table-dir FOLDER to compile to allow tables from another folder")
+    return full
+
+
+def _directions(node: Node, fb_node: Node | None, dims: int, scene_path: str, table_dirs=()) -> DirectionTable:
     if node.is_scalar():
         name = node.string()
+        if len(name) > MAX_TABLE_NAME:
+            raise node.error(f"unknown direction table {excerpt(name)}")
         try:
             tdims, vectors = builtin_vectors(name)
         except DirectionTableError as exc:
@@ -76,24 +117,27 @@ def _directions(node: Node, fb_node: Node | None, dims: int, scene_path: str) ->
             raise node.error("expected exactly one of 'file' or 'vectors'")
         if "file" in spec:
             rel = spec["file"].string()
-            full = os.path.join(os.path.dirname(scene_path), rel)
+            full = _table_file(spec["file"], scene_path, table_dirs)
             tnode = load_yaml_file(full)
             tnode = tnode.mapping({"vectors"}, required={"vectors"})["vectors"] if tnode.is_map() else tnode
             name, vec_node = rel, tnode
         else:
             name, vec_node = "inline", spec["vectors"]
-        rows = [item.numbers(length=dims) for item in vec_node.items()]
-        if len(rows) < 2:
-            raise vec_node.error("expected at least 2 direction vectors")
+        items = vec_node.items()
+        if not 2 <= len(items) <= MAX_DIRECTIONS:
+            raise vec_node.error(f"expected 2 to {MAX_DIRECTIONS} direction vectors, got {len(items)}")
+        rows = [item.numbers(length=dims) for item in items]
         vectors = np.array(rows, float)
         if "step" in spec:
             step = spec["step"].number()
             if step <= 0:
-                raise spec["step"].error(f"expected a positive step length, got {step}")
+                raise spec["step"].error(f"expected a positive step length, got {step:g}")
             vectors = vectors * step
-        for j, item in enumerate(vec_node.items()):
+        for j, item in enumerate(items):
             if not np.any(vectors[j]):
                 raise item.error("a direction vector must not be zero")
+            if not np.all(np.abs(vectors[j]) <= MAX_DISPLACEMENT) or np.max(np.abs(vectors[j])) < 1e-6:
+                raise item.error(f"expected a displacement of 1e-6 to {MAX_DISPLACEMENT} voxels per axis")
         unit = vectors / np.linalg.norm(vectors, axis=1, keepdims=True)
         for a in range(len(unit)):
             for b in range(a):
@@ -147,7 +191,7 @@ def _materials(node: Node) -> tuple[Material, ...]:
 def _material_ref(node: Node, index: dict[str, int]) -> int:
     name = node.string()
     if name not in index:
-        raise node.error(f"unknown material '{name}'; defined: {', '.join(index)}")
+        raise node.error(f"unknown material {excerpt(name)}; defined: {', '.join(index)}")
     return index[name]
 
 
@@ -165,7 +209,7 @@ def _grid(top: dict[str, Node], size, materials, index) -> np.ndarray:
         legend = {}
         for ch, mnode in top["legend"].mapping().items():
             if len(ch) != 1 or ch.isspace():
-                raise mnode.error(f"legend keys must be single visible characters, got {ch!r}")
+                raise mnode.error(f"legend keys must be single visible characters, got {excerpt(ch)}")
             legend[ch] = _material_ref(mnode, index)
         layers = top["layers"].items()
         seen: set[str] = set()
@@ -209,7 +253,7 @@ def _grid(top: dict[str, Node], size, materials, index) -> np.ndarray:
 def _cell(node: Node, size) -> tuple[int, ...]:
     coords = [n.integer() for n in node.items()]
     if len(coords) != len(size) or any(not 0 <= c < s for c, s in zip(coords, size)):
-        raise node.error(f"expected {len(size)} voxel coordinates inside size {list(size)}, got {coords}")
+        raise node.error(f"expected {len(size)} voxel coordinates inside size {list(size)}, got {excerpt(coords)}")
     return tuple(coords)
 
 
@@ -232,7 +276,7 @@ def _pixels(node: Node | None, size) -> PixelSpec:
         return PixelSpec("lightmap")
     if node.is_scalar():
         if node.value() != "lightmap":
-            raise node.error(f"expected 'lightmap' or a mapping {{cells: [...]}}, got {node.value()!r}")
+            raise node.error(f"expected 'lightmap' or a mapping {{cells: [...]}}, got {excerpt(node.value())}")
         return PixelSpec("lightmap")
     spec = node.mapping({"cells", "camera"})
     if "camera" in spec:
@@ -240,7 +284,14 @@ def _pixels(node: Node | None, size) -> PixelSpec:
                                    "implemented yet; use 'lightmap' or 'cells'")
     if "cells" not in spec:
         raise node.error("expected 'cells'")
-    cells = tuple(_cell(c, size) for c in spec["cells"].items())
+    cells, seen = [], {}
+    for c in spec["cells"].items():
+        cell = _cell(c, size)
+        if cell in seen:
+            raise c.error(f"duplicate cell {list(cell)} (first given on line {seen[cell]}); each cell is "
+                          "compiled once")
+        seen[cell] = c.line
+        cells.append(cell)
     if not cells:
         raise spec["cells"].error("expected at least one cell")
-    return PixelSpec("cells", cells)
+    return PixelSpec("cells", tuple(cells))
