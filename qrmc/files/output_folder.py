@@ -110,8 +110,8 @@ def _foreign(path: str, rule: OutputRule, rel: str) -> str | None:
     if rule.marker:
         doc = _read_marker(os.path.join(path, rule.marker), rule.format) if rule.marker in entries else None
         if doc is None:
-            return (f"{rel or 'it'} is not empty and not {rule.what} (no {rule.marker} of format "
-                    f"{rule.format})")
+            return (f"{rel or 'it'} is not {rule.what} (no {rule.marker} of format {rule.format}) and holds " +
+                    repr(rel + entries[0]))
         names |= {rule.marker} | _listed(doc)
     for name in entries:
         full, sub = os.path.join(path, name), f"{rel}{name}"
