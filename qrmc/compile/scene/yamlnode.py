@@ -22,6 +22,11 @@ MAX_MESSAGE = 300  # characters of any error message about a node
 _FLOAT_TEXT = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?")
 
 
+# libyaml when present: linear in nesting depth (the pure-Python scanner is quadratic: "[" * 5000 took 28 s)
+# and it refuses nesting beyond 1000 levels itself.
+_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
 def excerpt(value) -> str:
     """The repr of a user's value, cut to MAX_EXCERPT characters: errors never echo a whole file."""
     text = repr(value)
@@ -108,7 +113,7 @@ class Node:
 
     def number(self) -> float:
         v = self.value()
-        if isinstance(v, str) and self.raw.style is None and _FLOAT_TEXT.fullmatch(v):
+        if isinstance(v, str) and not self.raw.style and _FLOAT_TEXT.fullmatch(v):  # plain: None or ""
             v = float(v)  # a plain (unquoted) 1e6 is a number to anyone but YAML 1.1
         if isinstance(v, bool) or not isinstance(v, (int, float)):
             raise self.error(f"expected a number, got {excerpt(v)}")
@@ -145,7 +150,7 @@ def _construct(node: Node):
 
 def load_yaml_text(text: str, file: str) -> Node:
     try:
-        raw = yaml.compose(text)
+        raw = yaml.compose(text, Loader=_LOADER)
     except RecursionError:
         raise InputError("not valid YAML for a scene: nested too deeply", file=file) from None
     except yaml.YAMLError as exc:
