@@ -387,3 +387,19 @@ def test_duplicate_cells_cli_exit_2(scene_file, tmp_path):
     res = CliRunner().invoke(cli, ["compile", path, "-o", str(tmp_path / "out"), "--quiet"])
     assert res.exit_code == 2 and "pixels.cells[1]" in res.output and ":19:" in res.output, res.output
     assert not (tmp_path / "out").exists()
+
+
+def test_table_dir_option_on_compile(tmp_path):
+    (tmp_path / "proj").mkdir()
+    (tmp_path / "tables").mkdir()
+    (tmp_path / "tables" / "d.yaml").write_text("[[1, 0], [0, 1], [-1, 0], [0, -1]]\n")
+    scene = tmp_path / "proj" / "scene.yaml"
+    scene.write_text(GOOD.replace("directions: compass8", "directions: {file: ../tables/d.yaml}")
+                     + "pixels: {cells: [[1, 1]]}\n")
+    out = tmp_path / "out"
+    res = CliRunner().invoke(cli, ["compile", str(scene), "-o", str(out), "--quiet"])
+    assert res.exit_code == 2 and "--table-dir" in res.output and not out.exists(), res.output
+    res = CliRunner().invoke(cli, ["compile", str(scene), "-o", str(out), "--quiet",
+                                   "--table-dir", str(tmp_path / "tables")])
+    assert res.exit_code == 0, res.output
+    assert len(os.listdir(out)) == 5  # three oracles, manifest, stats

@@ -90,12 +90,16 @@ def staged_directory(final, *, rule=None, protect=(), cleaned: list | None = Non
         old = None
         if os.path.exists(final):
             check_replaceable(final, rule or OutputRule("a qrmc output"), protect)  # it may have changed
-            old = tempfile.mkdtemp(prefix=old_prefix, dir=parent)
-            os.rmdir(old)
-            mark_stage(final, final, lock=False)  # so a kill before the rmtree below leaves a cleanable copy
-            os.replace(final, old)
-        os.replace(stage, final)
-        os.unlink(os.path.join(final, STAGING_MARKER))
+        try:
+            if os.path.exists(final):
+                old = tempfile.mkdtemp(prefix=old_prefix, dir=parent)
+                os.rmdir(old)
+                mark_stage(final, final, lock=False)  # a kill before the rmtree below leaves a cleanable copy
+                os.replace(final, old)
+            os.replace(stage, final)
+            os.unlink(os.path.join(final, STAGING_MARKER))
+        except OSError as exc:
+            raise InputError(f"cannot replace the output folder: {exc.strerror}", file=final) from None
     except BaseException:
         shutil.rmtree(stage, ignore_errors=True)
         raise
