@@ -403,3 +403,25 @@ def test_table_dir_option_on_compile(tmp_path):
                                    "--table-dir", str(tmp_path / "tables")])
     assert res.exit_code == 0, res.output
     assert len(os.listdir(out)) == 5  # three oracles, manifest, stats
+
+
+def test_emission_and_normal_magnitudes_are_bounded(scene_file):
+    err = load_err(scene_file(GOOD.replace("emission: 1.0", "emission: 1e300")))  # value_scale would overflow
+    assert err.field == "materials.light.emission" and "at most 1e+12" in str(err)
+    text = GOOD + "normals:\n  - {at: [0, 1], normal: [1e300, 1e300]}\n"
+    assert load_err(scene_file(text)).field == "normals[0].normal"
+
+
+def test_nul_in_a_table_file_name(scene_file):
+    err = load_err(scene_file(GOOD.replace("directions: compass8", 'directions: {file: "a\\0b"}')))
+    assert err.field == "directions.file"
+
+
+def test_fifo_as_manifest_does_not_block(tmp_path, scene_file):
+    out = tmp_path / "out"
+    out.mkdir()
+    os.mkfifo(out / "manifest.json")
+    os.mkfifo(tmp_path / ".out.staging-x")  # not a folder: ignored
+    path = scene_file(GOOD)
+    res = CliRunner().invoke(cli, ["compile", path, "-o", str(out), "--quiet"])
+    assert res.exit_code == 2 and "qrmc-manifest/1" in res.output, res.output

@@ -81,6 +81,8 @@ def check_replaceable(path, rule: OutputRule, protect=()) -> None:
 
 def _read_marker(path: str, fmt: str):
     try:
+        if not stat.S_ISREG(os.lstat(path).st_mode):  # a FIFO would block the open
+            return None
         with open(path, encoding="utf-8") as fh:
             doc = json.load(fh)
     except (OSError, ValueError, RecursionError):
@@ -95,7 +97,11 @@ def _listed(doc: dict) -> set[str]:
 
 
 def _is_stage(path: str) -> bool:
-    return os.path.basename(path).startswith(".") and os.path.isfile(os.path.join(path, STAGING_MARKER))
+    try:
+        marked = stat.S_ISREG(os.lstat(os.path.join(path, STAGING_MARKER)).st_mode)
+    except OSError:
+        return False
+    return os.path.basename(path).startswith(".") and marked
 
 
 def _foreign(path: str, rule: OutputRule, rel: str) -> str | None:
@@ -172,9 +178,13 @@ def clean_stale_stages(final: str) -> list[str]:
         if not os.path.isdir(full) or os.path.islink(full):
             continue
         try:
-            fd = os.open(os.path.join(full, STAGING_MARKER), os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0))
+            fd = os.open(os.path.join(full, STAGING_MARKER),
+                         os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0))
         except OSError:
             continue  # no marker: not ours, or a compile between making the folder and marking it
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            os.close(fd)
+            continue
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:

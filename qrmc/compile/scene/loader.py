@@ -23,6 +23,7 @@ MAX_NAME = 64  # characters of `name`: it becomes folder and staging-folder name
 MAX_TABLE_NAME = 32
 MAX_DIRECTIONS = 256  # as circle:256; the repeat check is quadratic
 MAX_DISPLACEMENT = 1 << 20  # voxels per step and axis, so that quantized shifts fit an int64
+MAX_EMISSION = 1e12  # keeps value_scale = steps * emission_scale finite and exact to many digits
 TOP_KEYS = {"name", "size", "steps", "directions", "fraction_bits", "materials", "legend", "fill",
             "layers", "boxes", "normals", "pixels"}
 MATERIAL_KEYS = {"type", "reflectance", "emission"}
@@ -91,6 +92,8 @@ def _size(node: Node) -> tuple[int, ...]:
 def _table_file(node: Node, scene_path: str, table_dirs) -> str:
     """Where a `directions: {file: ...}` table lives: relative to the scene, inside an allowed folder."""
     rel = node.string()
+    if not rel or "\0" in rel:
+        raise node.error("expected a file name")
     full = os.path.join(os.path.dirname(os.path.abspath(scene_path)), os.path.expanduser(rel))
     real = os.path.realpath(full)
     allowed = [os.path.dirname(os.path.realpath(scene_path))] + [os.path.realpath(d) for d in table_dirs]
@@ -165,7 +168,7 @@ def _rgb(node: Node, *, upper: float | None) -> tuple[float, float, float]:
     vals = [node.number()] * 3 if node.is_scalar() else node.numbers(length=3)
     for c, v in zip(CHANNELS, vals):
         if v < 0 or (upper is not None and v > upper):
-            bound = f"in [0, {upper:g}]" if upper is not None else ">= 0"
+            bound = f"in [0, {upper:g}]" if upper is not None and upper <= 1 else f">= 0 and at most {upper:g}"
             raise node.error(f"expected values {bound}, got {v:g} for channel {c}")
     return tuple(vals)
 
@@ -181,7 +184,7 @@ def _materials(node: Node) -> tuple[Material, ...]:
         if kind != "air" and "reflectance" not in spec:
             raise mnode.error(f"a {kind} material needs 'reflectance'")
         refl = _rgb(spec["reflectance"], upper=1.0) if "reflectance" in spec else (1.0, 1.0, 1.0)
-        emis = _rgb(spec["emission"], upper=None) if "emission" in spec else (0.0, 0.0, 0.0)
+        emis = _rgb(spec["emission"], upper=MAX_EMISSION) if "emission" in spec else (0.0, 0.0, 0.0)
         out.append(Material(name=name, kind=kind, reflectance=refl, emission=emis))
     if not out:
         raise node.error("expected at least one material")
@@ -267,6 +270,8 @@ def _normals(node: Node | None, size, grid, materials) -> dict:
         vec = spec["normal"].numbers(length=len(size))
         if not any(vec):
             raise spec["normal"].error("a normal must not be zero")
+        if not 1e-9 <= max(abs(v) for v in vec) <= 1e9:
+            raise spec["normal"].error("expected normal components between 1e-9 and 1e9 in size")
         out[cell] = tuple(vec)
     return out
 
