@@ -53,7 +53,7 @@ def _compare(quantum, reference, every=1):
 
 @pytest.mark.parametrize("name, every", [("tiny2d", 1), ("room2d", 7)])
 def test_exact_quantum_value_equals_the_reference(name, every, sim):
-    """room2d: every 7th pixel here (3 air and 6 surface cells, 27 oracles); all 192 oracles under -m slow."""
+    """room2d: every 7th pixel here (3 air and 6 surface cells, 27 oracles); all 189 oracles under -m slow."""
     quantum, reference = quantum_map(name, sim, every)
     diff = _compare(quantum, reference, every)
     assert diff.max() <= 1e-12, diff.max()
