@@ -235,19 +235,25 @@ def estimate_cmd(folder, counts_path, confidence, out_dir, as_json):
 
 @cli.command("reference")
 @click.argument("scene", type=click.Path(dir_okay=False))
-@click.option("--method", type=click.Choice(["exponential", "montecarlo"]), default="exponential", show_default=True,
-              help="exponential: exact expectation over every branch; montecarlo: N sampled walks per pixel.")
-@click.option("--samples", type=int, default=1000, show_default=True, help="Paths per pixel (montecarlo).")
+@click.option("--method", type=click.Choice(["exponential", "montecarlo", "pathtrace"]), default="exponential",
+              show_default=True,
+              help="exponential: exact expectation over every branch; montecarlo: N sampled walks per pixel; "
+                   "pathtrace: physical light transport (continuous directions, cosine Lambertian, B bounces).")
+@click.option("--samples", type=int, default=1000, show_default=True, help="Paths per pixel (montecarlo, pathtrace).")
+@click.option("--bounces", type=int, default=3, show_default=True, help="Bounces per path (pathtrace).")
+@click.option("--lobe", type=click.Choice(["cosine", "uniform"]), default="cosine", show_default=True,
+              help="Lambertian lobe (pathtrace): cosine is physical, uniform is the coined walk's.")
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option("-o", "--out", "out_path", type=click.Path(dir_okay=False), default=None,
               help="Where to write the light map (.npy; default renders/<scene>/reference-<method>.npy).")
 @click.option("--json", "as_json", is_flag=True, help="Print the light map as JSON.")
-def reference_cmd(scene, method, samples, seed, out_path, as_json):
+def reference_cmd(scene, method, samples, bounces, lobe, seed, out_path, as_json):
     """Classical reference light map of SCENE, same discretization as the quantum walk.
 
     \b
     Example:
       qrmc reference scenes/room2d.yaml --method montecarlo --samples 10000 --json
+      qrmc reference scenes/room2d.yaml --method pathtrace --bounces 3 --samples 20000
     """
     import os
 
@@ -259,7 +265,9 @@ def reference_cmd(scene, method, samples, seed, out_path, as_json):
     from qrmc.compile.walk.walk_model import build_walk
 
     model = build_walk(load_scene(scene))
-    kw = {"samples": samples, "seed": seed} if method == "montecarlo" else {}
+    kw = {"samples": samples, "seed": seed} if method != "exponential" else {}
+    if method == "pathtrace":
+        kw.update(bounces=bounces, lobe=lobe)
     values, stderr = reference_lightmap(model, method, **kw)
     out_path = out_path or os.path.join("renders", model.scene.name, f"reference-{method}.npy")
     os.makedirs(os.path.dirname(os.path.abspath(out_path)), exist_ok=True)

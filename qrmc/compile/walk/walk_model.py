@@ -16,7 +16,7 @@ from .materials import CoinError, lambertian_coin, specular_coin
 from qrmc.errors import InputError
 from qrmc.compile.scene.description import Scene
 
-__all__ = ["Pixel", "WalkModel", "build_walk"]
+__all__ = ["Pixel", "WalkModel", "build_walk", "surface_normal"]
 
 
 @dataclass(frozen=True)
@@ -79,6 +79,12 @@ def _derived_normal(scene: Scene, cell) -> np.ndarray | None:
     return None
 
 
+def surface_normal(scene: Scene, cell) -> np.ndarray | None:
+    """The unsnapped normal of a surface voxel: its `normals:` override, else the derived one."""
+    vec = scene.normal_overrides.get(tuple(cell))
+    return np.array(vec, float) if vec is not None else _derived_normal(scene, tuple(cell))
+
+
 def build_walk(scene: Scene) -> WalkModel:
     table = scene.directions
     unit = table.unit
@@ -94,8 +100,7 @@ def build_walk(scene: Scene) -> WalkModel:
         lr[cell] = mat.reflectance
         if not mat.is_surface:
             continue
-        vec = scene.normal_overrides.get(cell)
-        vec = np.array(vec, float) if vec is not None else _derived_normal(scene, cell)
+        vec = surface_normal(scene, cell)
         if vec is None:
             continue  # interior voxel: no air neighbour; reachability checks it is never entered
         n = table.snap(vec)
