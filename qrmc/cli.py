@@ -63,9 +63,12 @@ def _print_stats(stats: dict, out) -> None:
               help="compact keeps ctrl @ modifiers; portable decomposes to U and cx.")
 @click.option("--target", type=click.Choice(["openqasm", "braket"]), default="openqasm", show_default=True,
               help="braket: Amazon Braket's built-in gate names, no stdgates include.")
+@click.option("--shift", type=click.Choice(["march", "trace"]), default=None,
+              help="Override the scene's shift: march (one table displacement per step) or trace (on to the next "
+                   "surface: one step per bounce).")
 @click.option("--json", "as_json", is_flag=True, help="Print the statistics as JSON.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
-def compile_cmd(scene, out_dir, profile, target, as_json, quiet):
+def compile_cmd(scene, out_dir, profile, target, shift, as_json, quiet):
     """Compile SCENE (YAML) into one OpenQASM 3 oracle per pixel and channel.
 
     Writes DIR/px_<x>_<y>_<channel>.qasm, DIR/manifest.json and DIR/stats.json, all or nothing.
@@ -73,13 +76,14 @@ def compile_cmd(scene, out_dir, profile, target, as_json, quiet):
     \b
     Example:
       qrmc compile scenes/room2d.yaml -o qasm_out/room2d --profile portable
+      qrmc compile scenes/room2d.yaml --shift trace -o qasm_out/room2d-trace
     """
     from qrmc.compile.compiler import compile_scene
     from .progress import TqdmProgress
 
     bar = TqdmProgress("compiling", enabled=not quiet and not as_json)
     try:
-        result = compile_scene(scene, out_dir, profile=profile, target=target, progress=bar)
+        result = compile_scene(scene, out_dir, profile=profile, target=target, shift=shift, progress=bar)
     finally:
         bar.close()
     if as_json:
@@ -244,10 +248,12 @@ def estimate_cmd(folder, counts_path, confidence, out_dir, as_json):
 @click.option("--lobe", type=click.Choice(["cosine", "uniform"]), default="cosine", show_default=True,
               help="Lambertian lobe (pathtrace): cosine is physical, uniform is the coined walk's.")
 @click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--shift", type=click.Choice(["march", "trace"]), default=None,
+              help="Override the scene's shift (exponential, montecarlo).")
 @click.option("-o", "--out", "out_path", type=click.Path(dir_okay=False), default=None,
               help="Where to write the light map (.npy; default renders/<scene>/reference-<method>.npy).")
 @click.option("--json", "as_json", is_flag=True, help="Print the light map as JSON.")
-def reference_cmd(scene, method, samples, bounces, lobe, seed, out_path, as_json):
+def reference_cmd(scene, method, samples, bounces, lobe, seed, shift, out_path, as_json):
     """Classical reference light map of SCENE, same discretization as the quantum walk.
 
     \b
@@ -261,10 +267,10 @@ def reference_cmd(scene, method, samples, bounces, lobe, seed, out_path, as_json
 
     from .reference import reference_lightmap
     from qrmc.report.render import save_npy
-    from qrmc.compile.scene.loader import load_scene
+    from qrmc.compile.scene.loader import load_scene, with_shift
     from qrmc.compile.walk.walk_model import build_walk
 
-    model = build_walk(load_scene(scene))
+    model = build_walk(with_shift(load_scene(scene), shift))
     kw = {"samples": samples, "seed": seed} if method != "exponential" else {}
     if method == "pathtrace":
         kw.update(bounces=bounces, lobe=lobe)
@@ -292,14 +298,17 @@ def reference_cmd(scene, method, samples, bounces, lobe, seed, out_path, as_json
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option("--workers", type=int, default=2, show_default=True)
 @click.option("--fresh", is_flag=True, help="Discard earlier results instead of resuming.")
+@click.option("--shift", type=click.Choice(["march", "trace"]), default=None,
+              help="Override the scene's shift (trace: one walk step per bounce).")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 @click.option("--quiet", is_flag=True, help="No progress bars.")
-def render_cmd(scene, out_dir, mode, estimator, epsilon, seed, workers, fresh, as_json, quiet):
+def render_cmd(scene, out_dir, mode, estimator, epsilon, seed, workers, fresh, shift, as_json, quiet):
     """Compile, simulate, estimate and picture SCENE, with its error against the exact reference.
 
     \b
     Example:
       qrmc render scenes/room2d.yaml
+      qrmc render scenes/room2d.yaml --shift trace -o renders/room2d-trace
     """
     from .progress import TqdmProgress
     from qrmc.report.render import render_scene
@@ -308,7 +317,7 @@ def render_cmd(scene, out_dir, mode, estimator, epsilon, seed, workers, fresh, a
     settings = RunSettings(mode=mode, estimator=estimator, epsilon=epsilon, seed=seed)
     bars = [TqdmProgress(d, enabled=not quiet and not as_json) for d in ("compiling", "estimating")]
     try:
-        res = render_scene(scene, out_dir, settings=settings, workers=workers, fresh=fresh,
+        res = render_scene(scene, out_dir, settings=settings, workers=workers, fresh=fresh, shift=shift,
                            compile_progress=bars[0], run_progress=bars[1])
     finally:
         for b in bars:

@@ -16,7 +16,7 @@ from qrmc.errors import InputError
 from qrmc.files.atomic import sha256_file, sha256_text, staged_directory, write_json_atomic, write_text_atomic
 from qrmc.files.manifest import CHANNELS, MANIFEST_NAME, STATS_NAME
 from .passes import PASSES, PassManager
-from qrmc.compile.scene.loader import load_scene
+from qrmc.compile.scene.loader import load_scene, with_shift
 from qrmc.qasm.gate_counts import file_stats, summarize
 from .validate import check_walks
 from qrmc.compile.walk.walk_model import WalkModel, build_walk
@@ -41,7 +41,7 @@ def qasm_file_name(pixel, channel: int) -> str:
 
 
 def compile_scene(scene_path, out_dir=None, *, profile: str = "portable", target: str = "openqasm",
-                  passes=PASSES, progress=None) -> CompileResult:
+                  passes=PASSES, shift: str | None = None, progress=None) -> CompileResult:
     """Compile every pixel and channel.  Nothing is written unless the whole compile succeeds."""
     if profile not in PROFILES:
         raise InputError(f"unknown profile '{profile}'; expected one of {', '.join(PROFILES)}", field="--profile")
@@ -52,7 +52,7 @@ def compile_scene(scene_path, out_dir=None, *, profile: str = "portable", target
                          "ctrl @ on non-adjacent qubits)", field="--profile")
     manager = PassManager(passes)
     start = time.perf_counter()
-    scene = load_scene(scene_path)
+    scene = with_shift(load_scene(scene_path), shift)
     model = build_walk(scene)
     check_walks(model)
     out_dir = out_dir or default_out_dir(scene.name)

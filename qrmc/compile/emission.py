@@ -23,7 +23,8 @@ def file_header(model, oracle, pixel, channel, profile, target, scene_sha) -> st
         f"profile: {profile}, target: {target}",
         f"scene: {scene.name} ({os.path.basename(scene.source)}, sha256 {scene_sha})",
         f"pixel: {list(pixel.cell)} ({pixel.kind}; gathers from {gathers}), channel: {CHANNELS[channel]}",
-        f"steps: {s}, directions: {model.table.name} ({model.table.count}), "
+        f"steps: {s} ({'bounces: shift trace' if scene.shift == 'trace' else 'voxel steps: shift march'}), "
+        f"directions: {model.table.name} ({model.table.count}), "
         f"fraction_bits: {model.table.fraction_bits}",
         f"registers: {regs}",
     ]
@@ -66,7 +67,7 @@ def manifest_document(model, entries, *, profile, target, scene_sha, passes) -> 
         "format": FORMAT,
         "qrmc_version": __version__,
         "scene": {"name": scene.name, "source": os.path.abspath(scene.source), "sha256": scene_sha,
-                  "size": list(scene.size), "steps": scene.steps, "directions": model.table.name,
+                  "size": list(scene.size), "steps": scene.steps, "shift": scene.shift, "directions": model.table.name,
                   "direction_count": model.table.count, "fraction_bits": model.table.fraction_bits},
         "channels": list(CHANNELS),
         "emission_scale": model.emission_scale,

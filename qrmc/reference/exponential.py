@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from qrmc.compile.walk.shifts import advance, surface_mask
 from .transitions import (channel_index, check_inside, initial_directions, resolve_pixel,
                     transition_probabilities)
 
@@ -70,8 +71,8 @@ def exponential_expectations(model, pixels=None) -> np.ndarray:
     f = table.fraction_bits
     dims = model.scene.dims
     s = model.steps
-    shifts = np.asarray(table.shifts, dtype=np.int64)
     probs = transition_probabilities(model)
+    surface = surface_mask(model)
     coin_of, le, lr = model.coin_of, model.le, model.lr
     nch = le.shape[-1]
     npix = len(pixels)
@@ -99,7 +100,7 @@ def exponential_expectations(model, pixels=None) -> np.ndarray:
         trans = probs[cid, :, w]  # (n, d): probability of each outgoing direction
         src, w = np.nonzero(trans)
         wt = wt[src] * trans[src, w][:, None]
-        pos = pos[src] + shifts[w]
+        pos = advance(model, pos[src], w, surface)
         pid = pid[src]
         vox = pos >> f
         check_inside(model, vox, i, lambda r: pixels[pid[r]].cell)

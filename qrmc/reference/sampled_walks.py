@@ -18,6 +18,7 @@ import math
 
 import numpy as np
 
+from qrmc.compile.walk.shifts import advance, surface_mask
 from .transitions import (channel_index, check_inside, initial_directions, resolve_pixel,
                     transition_probabilities)
 
@@ -65,6 +66,7 @@ def _walk_paths(model, pixel, channel: int, n: int, rng: np.random.Generator, cu
     value = np.zeros(n)
     through = np.ones(n)
     origin = lambda r: pixel.cell  # noqa: E731
+    surface = surface_mask(model)
     for i in range(1, model.steps + 1):
         vox = pos >> f
         cid = model.coin_of[tuple(vox.T)] + 1
@@ -73,7 +75,7 @@ def _walk_paths(model, pixel, channel: int, n: int, rng: np.random.Generator, cu
         # first index whose cumulative probability exceeds u: never a zero-probability direction
         # (its cumulative value equals its predecessor's), and one always exists (the last is 1.0)
         w = np.argmax(rows > u[:, None], axis=1)
-        pos += shifts[w]
+        pos = advance(model, pos, w, surface)
         vox = pos >> f
         check_inside(model, vox, i, origin)
         at = tuple(vox.T)

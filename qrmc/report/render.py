@@ -13,7 +13,7 @@ from qrmc.files.atomic import write_json_atomic
 from .images import save_comparison_png, save_interpolated_png, save_lightmap_png
 from qrmc.reference import reference_lightmap
 from qrmc.run import RunSettings, run_folder
-from qrmc.compile.scene.loader import load_scene
+from qrmc.compile.scene.loader import load_scene, with_shift
 from qrmc.compile.walk.walk_model import build_walk
 
 __all__ = ["render_scene", "RenderResult", "error_table", "save_npy"]
@@ -48,12 +48,14 @@ def error_table(estimate: np.ndarray, reference: np.ndarray) -> dict:
 
 
 def render_scene(scene_path, out_dir=None, *, settings: RunSettings = RunSettings(), workers: int = 2,
-                 fresh: bool = False, compile_progress=None, run_progress=None) -> RenderResult:
+                 fresh: bool = False, shift: str | None = None, compile_progress=None,
+                 run_progress=None) -> RenderResult:
     t0 = time.perf_counter()
-    scene = load_scene(scene_path)
+    scene = with_shift(load_scene(scene_path), shift)
     out_dir = os.fspath(out_dir or os.path.join("renders", scene.name))
     qasm_dir = os.path.join(out_dir, "qasm")
-    compiled = compile_scene(scene_path, qasm_dir, profile="compact", progress=compile_progress)
+    compiled = compile_scene(scene_path, qasm_dir, profile="compact", shift=scene.shift,
+                             progress=compile_progress)
     run = run_folder(qasm_dir, settings, os.path.join(out_dir, "run"), workers=workers, fresh=fresh,
                      progress=run_progress)
     model = build_walk(scene)
@@ -72,7 +74,7 @@ def render_scene(scene_path, out_dir=None, *, settings: RunSettings = RunSetting
     stats = compiled.stats["summary"]
     big = stats["largest"]
     summary = {
-        "scene": scene.name, "pixels": len(model.pixels), "oracles": stats["files"],
+        "scene": scene.name, "shift": scene.shift, "pixels": len(model.pixels), "oracles": stats["files"],
         "simulations": run.simulations, "max_qubits": stats["max_qubits"],
         "largest_oracle": {"file": big["file"], "qubits": big["qubits"], "cx": big["cx_u"]["cx"],
                            "depth": big["cx_u"]["depth"]},

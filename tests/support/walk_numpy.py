@@ -74,7 +74,37 @@ def reference_state(model, pixel, channel, layout) -> np.ndarray:
                         out[F.with_value(F.idx[src], "dir", w_out)] += amp * psi[src]
         return out
 
+    surface = np.vectorize(lambda k: scene.materials[k].kind != "air")(scene.grid)
+
+    def march_to_surface(pos, w):
+        """The trace step, written out: keep adding the displacement until the voxel is a surface."""
+        pos = list(pos)
+        while True:
+            pos = [p + int(table.shifts[w, a]) for a, p in enumerate(pos)]
+            vox = tuple(p >> f for p in pos)
+            if any(not 0 <= v < n for v, n in zip(vox, scene.size)) or surface[vox]:
+                return pos
+
+    def apply_trace(psi):
+        w = F.get("dir")
+        coords = [F.get(a) for a in axes]
+        out = np.zeros_like(psi)
+        seen = set()
+        for i in np.flatnonzero(np.abs(psi) > 0):
+            pos = [int(c[i]) for c in coords]
+            new = march_to_surface(pos, int(w[i]))
+            j = int(i)
+            for a, v in zip(axes, new):
+                for b, q in enumerate(layout[a].qubits):
+                    j = (j & ~(1 << q)) | (((v % (1 << len(layout[a].qubits))) >> b & 1) << q)
+            assert j not in seen, "the trace step must be injective on the support"
+            seen.add(j)
+            out[j] += psi[i]
+        return out
+
     def apply_shift(psi):
+        if getattr(scene, "shift", "march") == "trace":
+            return apply_trace(psi)
         w = F.get("dir")
         dest = F.idx.copy()
         for a_i, a in enumerate(axes):

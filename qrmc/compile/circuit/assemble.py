@@ -16,6 +16,7 @@ from .cubes import cover, cube_literals
 from .ir import (Coin, CoinGroup, Layout, Oracle, PathTerm, PrepareBasis, PrepareUniform, Register,
                  Sample, Shift)
 from .encode import sample_angle
+from .trace_shift import trace_shift_ops
 
 __all__ = ["assemble", "make_layout", "voxel_qubits", "voxel_point", "AXES"]
 
@@ -109,9 +110,10 @@ def assemble(model: WalkModel, pixel: Pixel, channel: int, *, grouped: bool = Tr
                     for a in range(dims))
     le_angles = _angles(model, model.le[..., channel])
     lr_angles = _angles(model, model.lr[..., channel])
+    traced = trace_shift_ops(model, pixel, layout) if model.scene.shift == "trace" else None
     for i in range(1, s + 1):
         ops.append(Coin(i, dirq, vq, groups))
-        ops.append(Shift(i, axes, dirq, offsets))
+        ops.append(traced[i - 1] if traced else Shift(i, axes, dirq, offsets))
         ops.append(Sample(i, "le", layout[f"le{i}"].qubits[0], vq, le_angles))
         if i < s:
             ops.append(Sample(i, "lr", layout[f"lr{i}"].qubits[0], vq, lr_angles))

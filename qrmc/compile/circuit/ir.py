@@ -13,7 +13,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 __all__ = ["Register", "Layout", "Literal", "Cube", "PrepareBasis", "PrepareUniform", "CoinGroup",
-           "PrepareState", "Coin", "Shift", "Sample", "PathTerm", "Oracle", "OracleFacts", "Op"]
+           "PrepareState", "Coin", "Shift", "Transposition", "TraceShift", "Sample", "PathTerm", "Oracle",
+           "OracleFacts", "Op"]
 
 Literal = tuple[int, int]  # (qubit, required bit)
 Cube = tuple[Literal, ...]  # conjunction of literals; () is always true
@@ -135,6 +136,45 @@ class Shift:
 
 
 @dataclass(frozen=True)
+class Transposition:
+    """Swap position values a and b (over TraceShift.pos_qubits) where `controls` hold.
+
+    Lowered as CX(pivot -> k) for every other bit k where a and b differ, an X on the pivot under
+    `controls`, and the CXs again; `controls` (position bits but the pivot, and direction bits) select
+    the pair among the states that can carry amplitude, in the frame of those CXs.
+    """
+
+    a: int
+    b: int
+    pivot: int  # index into pos_qubits
+    controls: Cube
+
+
+@dataclass(frozen=True)
+class TraceShift:
+    """S in `shift: trace`: the partial permutation (position, direction) -> (next surface hit, direction)
+    on the walker states that can carry amplitude, as a sequence of controlled transpositions."""
+
+    step: int
+    pos_qubits: tuple[int, ...]  # the axes' qubits, x first: the position value is their concatenation
+    dir_qubits: tuple[int, ...]
+    swaps: tuple[Transposition, ...]
+
+    def operands(self) -> tuple[int, ...]:
+        if not self.swaps:
+            return ()
+        return self.pos_qubits + tuple(q for q in self.dir_qubits
+                                       if any(q == c for s in self.swaps for c, _ in s.controls))
+
+    def remap(self, m: dict) -> TraceShift:
+        if not self.swaps:
+            return replace(self, pos_qubits=(), dir_qubits=())
+        return replace(self, pos_qubits=_map(m, self.pos_qubits),
+                       dir_qubits=tuple(m[q] for q in self.dir_qubits if q in m),
+                       swaps=tuple(replace(s, controls=_map_cube(m, s.controls)) for s in self.swaps))
+
+
+@dataclass(frozen=True)
 class Sample:
     """M: RY(angles[c]) on `target` where c is the value of `controls` (bit b on controls[b])."""
 
@@ -179,7 +219,7 @@ class PathTerm:
         return PathTerm(m[self.target], _map_cube(m, self.controls))
 
 
-Op = PrepareBasis | PrepareUniform | PrepareState | Coin | Shift | Sample | PathTerm
+Op = PrepareBasis | PrepareUniform | PrepareState | Coin | Shift | TraceShift | Sample | PathTerm
 
 
 @dataclass(frozen=True)

@@ -6,10 +6,11 @@ from qiskit import QuantumCircuit
 
 from .scatter import lower_coin
 from .prepare import lower_prepare_basis, lower_prepare_state, lower_prepare_uniform
-from .ir import Coin, Oracle, PathTerm, PrepareBasis, PrepareState, PrepareUniform, Sample, Shift
+from .ir import Coin, Oracle, PathTerm, PrepareBasis, PrepareState, PrepareUniform, Sample, Shift, TraceShift
 from .pathsum import lower_path_term
 from .encode import lower_sample
 from .shift import lower_shift
+from .trace_shift import lower_trace_shift
 
 __all__ = ["lower", "lower_op"]
 
@@ -19,6 +20,7 @@ _LOWER = {
     PrepareState: lower_prepare_state,
     Coin: lower_coin,
     Shift: lower_shift,
+    TraceShift: lower_trace_shift,
     Sample: lower_sample,
     PathTerm: lower_path_term,
 }

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from qrmc.compile.circuit.ir import Coin, Oracle, PrepareBasis, PrepareUniform, Shift
+from qrmc.compile.circuit.ir import Coin, Oracle, PrepareBasis, PrepareUniform, Shift, TraceShift
 
 __all__ = ["Reach", "reachability", "value_of", "holds"]
 
@@ -53,6 +53,8 @@ def reachability(oracle: Oracle) -> Reach:
             support = _coin(op, support)
         elif isinstance(op, Shift):
             support = _shift(op, support, i, leaks)
+        elif isinstance(op, TraceShift):
+            support = {_trace(op, s) for s in support}
     return Reach(tuple(before), frozenset(support), tuple(leaks))
 
 
@@ -80,3 +82,18 @@ def _shift(op: Shift, support, index, leaks):
             s = _with_value(s, axis, v % (1 << len(axis)))
         out.add(s)
     return out
+
+
+def _trace(op: TraceShift, state: int) -> int:
+    """The basis state after the transpositions' gates, simulated exactly."""
+    for sw in op.swaps:
+        j = op.pos_qubits[sw.pivot]
+        others = [op.pos_qubits[k] for k in range(len(op.pos_qubits)) if k != sw.pivot and (sw.a ^ sw.b) >> k & 1]
+        flip = sum(1 << q for q in others)
+        if state >> j & 1:
+            state ^= flip
+        if holds(state, sw.controls):
+            state ^= 1 << j
+        if state >> j & 1:
+            state ^= flip
+    return state

@@ -9,9 +9,10 @@ import numpy as np
 from qrmc.compile.walk.directions import DirectionTable
 from qrmc.files.manifest import CHANNELS
 
-__all__ = ["Material", "PixelSpec", "Scene", "MATERIAL_KINDS", "CHANNELS"]
+__all__ = ["Material", "PixelSpec", "Scene", "MATERIAL_KINDS", "CHANNELS", "SHIFTS"]
 
 MATERIAL_KINDS = ("air", "lambertian", "specular")
+SHIFTS = ("march", "trace")
 
 
 @dataclass(frozen=True)
@@ -46,6 +47,7 @@ class Scene:
     normal_overrides: dict[tuple[int, ...], tuple[float, ...]]
     pixels: PixelSpec
     lines: dict[str, int] = field(default_factory=dict)  # field -> line, for errors found later
+    shift: str = "march"  # one of SHIFTS: a step moves one table displacement, or on to the next surface
 
     @property
     def dims(self) -> int:

@@ -3,19 +3,20 @@
 from __future__ import annotations
 
 import os
+from dataclasses import replace
 
 import numpy as np
 
 from qrmc.compile.walk.directions import (DirectionTable, DirectionTableError, builtin_vectors, min_fraction_bits,
                           resolution_problem, MAX_FRACTION_BITS)
 from qrmc.errors import InputError
-from .description import CHANNELS, MATERIAL_KINDS, Material, PixelSpec, Scene
+from .description import CHANNELS, MATERIAL_KINDS, SHIFTS, Material, PixelSpec, Scene
 from .yamlnode import Node, load_yaml_file
 
-__all__ = ["load_scene", "MAX_STEPS"]
+__all__ = ["load_scene", "with_shift", "MAX_STEPS"]
 
 MAX_STEPS = 16
-TOP_KEYS = {"name", "size", "steps", "directions", "fraction_bits", "materials", "legend", "fill",
+TOP_KEYS = {"name", "size", "steps", "shift", "directions", "fraction_bits", "materials", "legend", "fill",
             "layers", "boxes", "normals", "pixels"}
 MATERIAL_KEYS = {"type", "reflectance", "emission"}
 
@@ -33,6 +34,7 @@ def load_scene(path: str | os.PathLike) -> Scene:
     steps = top["steps"].integer(minimum=1)
     if steps > MAX_STEPS:
         raise top["steps"].error(f"expected at most {MAX_STEPS} steps, got {steps}")
+    shift = _shift(top.get("shift"))
     table = _directions(top["directions"], top.get("fraction_bits"), len(size), path)
     materials = _materials(top["materials"])
     index = {m.name: i for i, m in enumerate(materials)}
@@ -44,8 +46,39 @@ def load_scene(path: str | os.PathLike) -> Scene:
                 f"material '{m.name}' is defined but no voxel uses it (a typo?)")
     normals = _normals(top.get("normals"), size, grid, materials)
     pixels = _pixels(top.get("pixels"), size)
-    return Scene(name=name, source=path, size=size, steps=steps, directions=table,
+    absorbing = _absorbing_air(materials) if shift == "trace" else None
+    if absorbing is not None:
+        raise top["materials"].mapping()[absorbing].error(TRACE_AIR)
+    return Scene(name=name, source=path, size=size, steps=steps, shift=shift, directions=table,
                  materials=materials, grid=grid, normal_overrides=normals, pixels=pixels, lines=lines)
+
+
+TRACE_AIR = ("shift: trace jumps over the air between surfaces, so it cannot apply an absorbing air "
+             "(reflectance < 1); use shift: march")
+
+
+def _absorbing_air(materials) -> str | None:
+    return next((m.name for m in materials if m.kind == "air" and min(m.reflectance) < 1), None)
+
+
+def with_shift(scene: Scene, shift: str | None) -> Scene:
+    """The scene with its `shift` replaced (the --shift option); None keeps the file's."""
+    if shift is None or shift == scene.shift:
+        return scene
+    if shift not in SHIFTS:
+        raise InputError(f"unknown shift '{shift}'; expected one of: {', '.join(SHIFTS)}", field="--shift")
+    if shift == "trace" and _absorbing_air(scene.materials) is not None:
+        raise InputError(TRACE_AIR, file=scene.source, field="--shift")
+    return replace(scene, shift=shift)
+
+
+def _shift(node: Node | None) -> str:
+    if node is None:
+        return "march"
+    name = node.string()
+    if name not in SHIFTS:
+        raise node.error(f"unknown shift '{name}'; expected one of: {', '.join(SHIFTS)}")
+    return name
 
 
 def _size(node: Node) -> tuple[int, ...]:

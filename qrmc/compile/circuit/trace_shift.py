@@ -1,0 +1,159 @@
+"""S for `shift: trace`: jump to the next surface along the direction, as controlled transpositions.
+
+The classical walk from the pixel gives, before each step, the walker states (position, direction) that
+can carry amplitude; on them the step is the partial injection (p, w) -> (advance(p, w), w)
+(compile/walk/shifts.py says why it is injective).  For each direction it is completed to a permutation
+of the positions it touches (images outside the support map back to sources outside the image), split
+into cycles and each cycle into transpositions.  A transposition of position values a and b is three
+layers: CX from a pivot bit j (where a and b differ) onto the other differing bits, which turns the pair
+into two states that differ in bit j alone; an X on bit j controlled by the fewest position and
+direction bits that single that pair out among the other states of the support (a cube cover with
+everything else as don't-care, compile/circuit/cubes.py); the CXs again.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from qiskit import QuantumCircuit
+
+from qrmc.compile.walk.shifts import advance, surface_mask
+from qrmc.errors import InputError
+from .cubes import cover, cube_literals
+from .ir import TraceShift, Transposition
+from .pathsum import controlled_x
+
+__all__ = ["walker_supports", "trace_shift_ops", "lower_trace_shift", "position_value"]
+
+AXES = ("x", "y", "z")
+COIN_TOL = 1e-12
+
+
+def position_value(pos, widths) -> int:
+    value, off = 0, 0
+    for p, w in zip(pos, widths):
+        value |= int(p) << off
+        off += w
+    return value
+
+
+def _coin_step(model, states: set) -> set:
+    f = model.table.fraction_bits
+    out = set()
+    for pos, w in states:
+        c = int(model.coin_of[tuple(p >> f for p in pos)])
+        if c < 0:
+            out.add((pos, w))
+            continue
+        col = np.asarray(model.coins[c])[:, w]
+        out.update((pos, int(w2)) for w2 in np.flatnonzero(np.abs(col) > COIN_TOL))
+    return out
+
+
+def walker_supports(model, pixel):
+    """[(support before step i's shift, {(p, w): (hit, w)})] for i = 1..s, classically (a superset of
+    the true support, like the reachability pass).  InputError if a walker leaves the grid."""
+    start = tuple(model.start_position(pixel.cell))
+    dirs = range(model.table.count) if pixel.kind == "air" else (pixel.direction,)
+    states = {(start, int(w)) for w in dirs}
+    surface = surface_mask(model)
+    extent = np.array(model.scene.size) << model.table.fraction_bits
+    out = []
+    for step in range(1, model.steps + 1):
+        states = _coin_step(model, states)
+        ordered = sorted(states)
+        pos = np.array([p for p, _ in ordered], dtype=np.int64)
+        w = np.array([d for _, d in ordered], dtype=np.int64)
+        new = advance(model, pos, w, surface)
+        bad = ~np.all((new >= 0) & (new < extent), axis=1)
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            f = model.table.fraction_bits
+            vec = tuple(float(v) for v in model.table.vectors[w[i]])
+            raise InputError(
+                f"open boundary: a walker from pixel {list(pixel.cell)} at voxel {[int(v) >> f for v in pos[i]]} "
+                f"moving {vec} leaves the grid at step {step} before it reaches a surface; close the boundary "
+                "with surface voxels", file=model.scene.source, field="shift", line=model.scene.lines.get("shift"))
+        moves = {(tuple(int(v) for v in pos[i]), int(w[i])): (tuple(int(v) for v in new[i]), int(w[i]))
+                 for i in range(len(ordered))}
+        out.append((frozenset(states), moves))
+        states = set(moves.values())
+    return out
+
+
+def _transpositions(moves: dict, widths) -> list[tuple[int, int, int]]:
+    """(w, a, b) swaps that realise the moves, in order (position values)."""
+    by_dir: dict[int, dict[int, int]] = {}
+    for (p, w), (q, _) in moves.items():
+        a, b = position_value(p, widths), position_value(q, widths)
+        if a != b:
+            by_dir.setdefault(w, {})[a] = b
+    swaps = []
+    for w in sorted(by_dir):
+        f = by_dir[w]
+        if len(set(f.values())) != len(f):  # cannot happen (compile/walk/shifts.py); a guard, not a branch
+            raise AssertionError(f"trace step is not injective for direction {w}")
+        perm = dict(f)
+        perm.update(zip(sorted(set(f.values()) - set(f)), sorted(set(f) - set(f.values()))))
+        seen = set()
+        for c0 in sorted(perm):
+            if c0 in seen:
+                continue
+            cycle, c = [], c0
+            while c not in seen:
+                seen.add(c)
+                cycle.append(c)
+                c = perm[c]
+            # (c0 c1)(c0 c2)...(c0 c_{L-1}), applied left to right, sends c_i to c_{i+1}
+            swaps.extend((w, cycle[0], ci) for ci in cycle[1:])
+    return swaps
+
+
+def _synthesize(support: frozenset, moves: dict, widths, dir_bits: int, pos_qubits, dir_qubits):
+    npos = sum(widths)
+    cur = {(position_value(p, widths), w) for p, w in support}
+    out = []
+    for w, a, b in _transpositions(moves, widths):
+        diff = a ^ b
+        j = (diff & -diff).bit_length() - 1
+        rest = diff & ~(1 << j)
+
+        def frame(x):  # the CX layer: flip `rest` where bit j is 1
+            return x ^ rest if x >> j & 1 else x
+
+        def point(x, d):  # position bits but j, then the direction bits
+            low, high = x & ((1 << j) - 1), x >> (j + 1)
+            return low | high << j | d << (npos - 1)
+
+        pair = {(a, w), (b, w)}
+        on = [point(frame(a), w)]
+        off = {point(frame(x), d) for x, d in cur if (x, d) not in pair}
+        (mask, value), = cover(on, off, npos - 1 + dir_bits)
+        qubits = [q for i, q in enumerate(pos_qubits) if i != j] + list(dir_qubits)
+        out.append(Transposition(a, b, j, cube_literals(mask, value, qubits)))
+        cur = {((b if x == a else a if x == b else x), d) if d == w else (x, d) for x, d in cur}
+    return tuple(out)
+
+
+def trace_shift_ops(model, pixel, layout) -> list[TraceShift]:
+    """One TraceShift per step for this pixel's walker."""
+    dims = model.scene.dims
+    pos_qubits = tuple(q for a in range(dims) for q in layout[AXES[a]].qubits)
+    widths = [len(layout[AXES[a]].qubits) for a in range(dims)]
+    dirq = layout["dir"].qubits
+    ops = []
+    for step, (support, moves) in enumerate(walker_supports(model, pixel), start=1):
+        swaps = _synthesize(support, moves, widths, len(dirq), pos_qubits, dirq)
+        ops.append(TraceShift(step, pos_qubits, dirq, swaps))
+    return ops
+
+
+def lower_trace_shift(qc: QuantumCircuit, op: TraceShift) -> None:
+    for s in op.swaps:
+        j = op.pos_qubits[s.pivot]
+        others = [op.pos_qubits[k] for k in range(len(op.pos_qubits)) if k != s.pivot and (s.a ^ s.b) >> k & 1]
+        for q in others:
+            qc.cx(j, q)
+        controlled_x(qc, j, s.controls)
+        for q in reversed(others):
+            qc.cx(j, q)
+

@@ -1,0 +1,110 @@
+"""shift: trace — one walk step per bounce: the synthesised transpositions, whole oracles against an
+independent numpy statevector that marches each basis state to its surface, and against the exponential
+reference of the same bounces."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+from qiskit import QuantumCircuit
+from qiskit.quantum_info import Operator
+
+from conftest import scene_path
+from qrmc.cli import cli
+from qrmc.compile.circuit.assemble import assemble
+from qrmc.compile.circuit.ir import TraceShift
+from qrmc.compile.circuit.lower import lower
+from qrmc.compile.circuit.trace_shift import _synthesize, lower_trace_shift
+from qrmc.compile.passes import optimize
+from qrmc.compile.passes.reach import _trace
+from qrmc.compile.scene.loader import load_scene
+from qrmc.compile.walk.walk_model import build_walk
+from qrmc.reference.exponential import exponential_lightmap, exponential_probability
+from support.sim import statevector
+from support.walk_numpy import probability_one, reference_state
+
+EXACT = 1e-12
+
+
+def model(name, shift="trace"):
+    return build_walk(dataclasses.replace(load_scene(scene_path(name)), shift=shift))
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_transpositions_realise_a_random_partial_injection(seed):
+    rng = np.random.default_rng(seed)
+    widths, dir_bits = [3, 2], 2
+    npos = sum(widths)
+    pos_qubits, dirq = tuple(range(npos)), tuple(range(npos, npos + dir_bits))
+    support = set()
+    moves = {}
+    for w in range(1 << dir_bits):
+        src = rng.choice(1 << npos, size=rng.integers(1, 9), replace=False)
+        dst = rng.choice(1 << npos, size=len(src), replace=False)
+        for a, b in zip(src, dst):
+            pa = (int(a) & 7, int(a) >> 3)
+            pb = (int(b) & 7, int(b) >> 3)
+            support.add((pa, w))
+            moves[(pa, w)] = (pb, w)
+    swaps = _synthesize(frozenset(support), moves, widths, dir_bits, pos_qubits, dirq)
+    op = TraceShift(1, pos_qubits, dirq, swaps)
+    qc = QuantumCircuit(npos + dir_bits)
+    lower_trace_shift(qc, op)
+    unitary = Operator(qc).data  # column j: the image of basis state j
+    for (p, w), (q, _) in moves.items():
+        index = p[0] | p[1] << 3 | w << npos
+        want = q[0] | q[1] << 3 | w << npos
+        assert _trace(op, index) == want  # the reachability pass simulates the gates exactly
+        assert abs(abs(unitary[want, index]) - 1) < EXACT
+
+
+@pytest.mark.parametrize("name", ["tiny2d", "mirror2d"])
+def test_trace_oracles_match_the_numpy_model(name):
+    m = model(name)
+    for i, pixel in enumerate(m.pixels[::2]):
+        ch = i % 3
+        o = assemble(m, pixel, ch)
+        ref = reference_state(m, pixel, ch, o.layout)
+        assert np.max(np.abs(statevector(lower(o)) - ref)) < EXACT, pixel.cell
+        opt = optimize(o)
+        p = probability_one(statevector(lower(opt)), opt.objective) if opt.ops else 0.0
+        assert abs(p - probability_one(ref, o.objective)) < EXACT, pixel.cell
+
+
+def test_trace_on_tiny2d_equals_the_exponential_reference_of_the_same_bounces():
+    m = model("tiny2d")
+    for pixel in m.pixels:
+        for ch in range(3):
+            opt = optimize(assemble(m, pixel, ch))
+            p = probability_one(statevector(lower(opt)), opt.objective) if opt.ops else 0.0
+            assert abs(p - exponential_probability(m, pixel, ch)) < EXACT, (pixel.cell, ch)
+
+
+def test_room2d_trace_reaches_light_more_than_three_voxels_away():
+    march, trace = model("room2d", "march"), model("room2d", "trace")
+    vm, vt = exponential_lightmap(march), exponential_lightmap(trace)
+    # a pixel that three voxel steps leave dark but three bounces light
+    dark = [(p, c) for p in trace.pixels for c in range(3) if vm[p.cell][c] == 0 and vt[p.cell][c] > 0.05]
+    assert dark
+    pixel, ch = dark[0]
+    opt = optimize(assemble(trace, pixel, ch))
+    p = probability_one(statevector(lower(opt)), opt.objective)
+    assert abs(p * trace.steps * trace.emission_scale - vt[pixel.cell][ch]) < 1e-9
+    assert optimize(assemble(march, pixel, ch)).facts.trivially_zero
+
+
+def test_bad_shift_input(scene_file, tmp_path):
+    text = open(scene_path("tiny2d")).read()
+    runner = CliRunner()
+    bad = scene_file(text.replace("steps: 2", "steps: 2\nshift: bounce"), "bad.yaml")
+    res = runner.invoke(cli, ["compile", bad, "-o", str(tmp_path / "o1"), "--quiet"])
+    assert res.exit_code == 2 and "shift" in res.output and "bounce" in res.output
+    open_room = text.replace("cgLc\n    g..r", "cgLc\n    ...r")  # a hole in the left wall
+    hole = scene_file(open_room.replace("steps: 2", "steps: 2\nshift: trace"), "hole.yaml")
+    res = runner.invoke(cli, ["compile", hole, "-o", str(tmp_path / "o2"), "--quiet"])
+    assert res.exit_code == 2 and "leaves the grid" in res.output
+    assert not (tmp_path / "o2").exists()
+    fog = scene_file(text.replace("air:    {type: air}", "air:    {type: air, reflectance: 0.9}"), "fog.yaml")
+    res = runner.invoke(cli, ["compile", fog, "--shift", "trace", "-o", str(tmp_path / "o3"), "--quiet"])
+    assert res.exit_code == 2 and "absorbing air" in res.output
