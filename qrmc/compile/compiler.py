@@ -17,7 +17,7 @@ from qrmc.files.atomic import sha256_file, sha256_text, staged_directory, write_
 from qrmc.files.manifest import CHANNELS, MANIFEST_NAME, STATS_NAME
 from qrmc.files.output_folder import COMPILE_OUTPUT
 from .passes import PASSES, PassManager
-from qrmc.compile.scene.loader import load_scene
+from qrmc.compile.scene.loader import load_scene, with_shift
 from qrmc.qasm.gate_counts import file_stats, summarize
 from .validate import check_walks
 from qrmc.compile.walk.walk_model import WalkModel, build_walk
@@ -43,7 +43,8 @@ def qasm_file_name(pixel, channel: int) -> str:
 
 
 def compile_scene(scene_path, out_dir=None, *, profile: str = "portable", target: str = "openqasm",
-                  passes=PASSES, progress=None, table_dirs=()) -> CompileResult:
+                  passes=PASSES, shift: str | None = None, progress=None,
+                  table_dirs=()) -> CompileResult:
     """Compile every pixel and channel.  Nothing is written unless the whole compile succeeds, and
     `out_dir` is replaced only if it is missing, empty or an earlier compile's output (files/output_folder.py)."""
     if profile not in PROFILES:
@@ -55,7 +56,7 @@ def compile_scene(scene_path, out_dir=None, *, profile: str = "portable", target
                          "modifiers)", field="--profile")
     manager = PassManager(passes)
     start = time.perf_counter()
-    scene = load_scene(scene_path, table_dirs=table_dirs)
+    scene = with_shift(load_scene(scene_path, table_dirs=table_dirs), shift)
     model = build_walk(scene)
     check_walks(model)
     out_dir = out_dir or default_out_dir(scene.name)
