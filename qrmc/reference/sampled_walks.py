@@ -64,6 +64,7 @@ def _walk_paths(model, pixel, channel: int, n: int, rng: np.random.Generator, cu
     pos = np.broadcast_to(np.asarray(model.start_position(pixel.cell), np.int64), (n, dims)).copy()
     value = np.zeros(n)
     through = np.ones(n)
+    alive = np.ones(n, dtype=bool)
     origin = lambda r: pixel.cell  # noqa: E731
     for i in range(1, model.steps + 1):
         vox = pos >> f
@@ -73,7 +74,9 @@ def _walk_paths(model, pixel, channel: int, n: int, rng: np.random.Generator, cu
         # first index whose cumulative probability exceeds u: never a zero-probability direction
         # (its cumulative value equals its predecessor's), and one always exists (the last is 1.0)
         w = np.argmax(rows > u[:, None], axis=1)
-        pos += shifts[w]
+        alive &= u < rows[:, -1]  # past a sub-stochastic column's total: absorbed, the walk ends here
+        through[~alive] = 0.0
+        pos += shifts[w] * alive[:, None]
         vox = pos >> f
         check_inside(model, vox, i, origin)
         at = tuple(vox.T)
@@ -114,7 +117,8 @@ def _tables(model):
     cum = np.cumsum(probs, axis=1)  # along w' for each (coin, ., w)
     # x / x is exactly 1.0, so the last positive-probability direction and any zero-probability ones
     # after it get exactly 1.0
-    cum = cum / cum[:, -1:, :]
+    total = cum[:, -1:, :]
+    cum = np.where(np.abs(total - 1.0) <= 1e-9, cum / np.where(total > 0, total, 1.0), cum)
     return cum, np.asarray(model.table.shifts, dtype=np.int64)
 
 

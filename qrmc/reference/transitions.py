@@ -1,8 +1,10 @@
 """Pieces of the classical walk shared by the exact and the sampled references.
 
-The classical walk is the one the quantum oracle encodes (qrmc/walk.py, docs/circuits.md), read with
-probabilities instead of amplitudes: at voxel x a walker carrying direction w leaves with direction w'
-with probability |C[w', w]|^2, C = model.coins[model.coin_of[x]] (identity where coin_of is -1).
+The classical walk is the one the quantum oracle encodes (docs/circuits.md), read with probabilities
+instead of amplitudes: at voxel x a walker carrying direction w leaves with direction w' with
+probability p(w'|w) = model.transitions[model.coin_of[x]][w', w] (identity where coin_of is -1): the
+material's discretized BRDF, equal to |C[w', w]|^2 for a material with a unitary coin C.  A column may
+sum to less than 1: the rest is absorption (the walk ends there and gathers nothing more).
 """
 
 from __future__ import annotations
@@ -24,13 +26,23 @@ class WalkLeftGridError(ValueError):
 
 
 def transition_probabilities(model) -> np.ndarray:
-    """(len(model.coins) + 1, d, d) array P with P[k + 1, w', w] = |C_k[w', w]|^2 and P[0] = identity.
+    """(len(model.coins) + 1, d, d) array P with P[k + 1, w', w] = p_k(w'|w) and P[0] = identity.
 
-    Index with ``model.coin_of[voxel] + 1``.  Entries at or below PROBABILITY_FLOOR are set to 0;
-    each column is then renormalised to sum to 1 (a change of the order of 1e-32).
+    Index with ``model.coin_of[voxel] + 1``.  p_k is model.transitions[k] (entries >= 0, columns sum
+    to <= 1).  A model without transitions falls back to |C_k|^2: entries at or below PROBABILITY_FLOOR
+    are set to 0 and each column is renormalised to sum to 1 (a change of the order of 1e-32).
     """
     d = model.table.count
     mats = [np.eye(d)]
+    if getattr(model, "transitions", ()):
+        for p in model.transitions:
+            p = np.asarray(p, float)
+            if p.shape != (d, d):
+                raise ValueError(f"transition matrix of shape {p.shape} does not match the {d}-direction table")
+            if np.any(p < 0) or np.any(p.sum(axis=0) > 1 + 1e-9):
+                raise ValueError("a transition matrix has a negative entry or a column summing to more than 1")
+            mats.append(p)
+        return np.stack(mats)
     for coin in model.coins:
         coin = np.asarray(coin)
         if coin.shape != (d, d):

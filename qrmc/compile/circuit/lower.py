@@ -10,6 +10,7 @@ from .ir import Coin, Oracle, PathTerm, PrepareBasis, PrepareState, PrepareUnifo
 from .pathsum import lower_path_term
 from .encode import lower_sample
 from .shift import lower_shift
+from .history import ControlledPrepare, lower_controlled_prepare
 
 __all__ = ["lower", "lower_op"]
 
@@ -21,6 +22,7 @@ _LOWER = {
     Shift: lower_shift,
     Sample: lower_sample,
     PathTerm: lower_path_term,
+    ControlledPrepare: lower_controlled_prepare,
 }
 
 

@@ -9,6 +9,7 @@ registers' state.
 
 from __future__ import annotations
 
+from qrmc.compile.circuit.history import ControlledPrepare
 from qrmc.compile.circuit.ir import Coin, Oracle, PathTerm, Sample, Shift
 
 __all__ = ["drop_dead_code"]
@@ -21,7 +22,7 @@ def drop_dead_code(oracle: Oracle) -> Oracle:
     read = {q for t in terms for q, _ in t.controls}
     live = [op for op in oracle.ops if not (isinstance(op, Sample) and op.target not in read)]
     last = max((op.step for op in live if isinstance(op, Sample)), default=0)
-    live = [op for op in live if not (isinstance(op, (Coin, Shift)) and op.step > last)]
+    live = [op for op in live if not (isinstance(op, (Coin, Shift, ControlledPrepare)) and op.step > last)]
     needed, kept = {oracle.objective}, []
     for op in reversed(live):
         qubits = set(op.operands())

@@ -15,7 +15,7 @@ from .compact import compact_qubits
 from .constants import fold_constant_samples
 from .deadcode import drop_dead_code
 from .reach import reachability
-from .specialize import fuse_first_coin, specialize_coins, specialize_samples
+from .specialize import fuse_first_coin, specialize_coins, specialize_preparations, specialize_samples
 
 __all__ = ["PASSES", "PASS_REGISTRY", "Pass", "PassManager", "optimize", "check_pass_names"]
 
@@ -31,6 +31,7 @@ PASS_REGISTRY = {p.name: p for p in (
     Pass("specialize_coins", specialize_coins, True),
     Pass("specialize_samples", specialize_samples, True),
     Pass("fuse_first_coin", fuse_first_coin, True),
+    Pass("specialize_preparations", specialize_preparations, True),
     Pass("fold_constant_samples", fold_constant_samples, False),
     Pass("drop_dead_code", drop_dead_code, False),
     Pass("compact_qubits", compact_qubits, False),

@@ -11,11 +11,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from qrmc.compile.circuit.history import ControlledPrepare
 from qrmc.compile.circuit.ir import Coin, Oracle, PrepareBasis, PrepareUniform, Shift
 
 __all__ = ["Reach", "reachability", "value_of", "holds"]
 
 WALKER = ("x", "y", "z", "dir")
+WALKER_PREFIXES = ("dir", "ab")  # the history walk's dir1..dirs and absorption flags ab1..abs
+
+
+def _is_walker(name: str) -> bool:
+    return name in WALKER or any(name.startswith(p) and name[len(p):].isdigit() for p in WALKER_PREFIXES)
 
 
 def value_of(state: int, qubits) -> int:
@@ -40,7 +46,7 @@ class Reach:
 
 
 def reachability(oracle: Oracle) -> Reach:
-    walker = {q for name in WALKER if name in oracle.layout for q in oracle.layout[name].qubits}
+    walker = {q for r in oracle.layout.registers if _is_walker(r.name) for q in r.qubits}
     support = {0}
     before, leaks = [], []
     for i, op in enumerate(oracle.ops):
@@ -53,6 +59,8 @@ def reachability(oracle: Oracle) -> Reach:
             support = _coin(op, support)
         elif isinstance(op, Shift):
             support = _shift(op, support, i, leaks)
+        elif isinstance(op, ControlledPrepare):
+            support = _prepare(op, support)
     return Reach(tuple(before), frozenset(support), tuple(leaks))
 
 
@@ -79,4 +87,18 @@ def _shift(op: Shift, support, index, leaks):
                 leaks.append((index, s, a))
             s = _with_value(s, axis, v % (1 << len(axis)))
         out.add(s)
+    return out
+
+
+def _prepare(op: ControlledPrepare, support):
+    """Targets start at 0; every nonzero amplitude is reachable.  Absorbed walkers are dropped: no
+    path term reads them, so nothing later can change Pr(out = 1) through them."""
+    out = set()
+    flag = len(op.targets) - 1 if op.absorb else None
+    for s in support:
+        row = op.amplitudes[value_of(s, op.controls)]
+        for v in np.flatnonzero(np.abs(row) > 1e-12):
+            if flag is not None and v >> flag & 1:
+                continue
+            out.add(_with_value(s, op.targets, int(v)))
     return out

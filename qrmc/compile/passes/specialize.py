@@ -11,11 +11,12 @@ from dataclasses import replace
 import numpy as np
 
 from qrmc.compile.circuit.cubes import cover, cube_literals
+from qrmc.compile.circuit.history import ControlledPrepare
 from qrmc.compile.circuit.ir import Coin, CoinGroup, Oracle, PrepareBasis, PrepareState, Sample
 from qrmc.compile.circuit.multiplex import ZERO_ANGLE
 from .reach import Reach, holds, value_of
 
-__all__ = ["specialize_coins", "specialize_samples", "fuse_first_coin"]
+__all__ = ["specialize_coins", "specialize_samples", "fuse_first_coin", "specialize_preparations"]
 
 
 def specialize_coins(oracle: Oracle, reach: Reach) -> Oracle:
@@ -102,4 +103,14 @@ def fuse_first_coin(oracle: Oracle, reach: Reach) -> Oracle:
             break
         if isinstance(op, (Sample,)):
             break
+    return oracle.with_ops(ops)
+
+
+def specialize_preparations(oracle: Oracle, reach: Reach) -> Oracle:
+    """History-walk coins: only reachable control values are cared for; lowering drops the rest."""
+    ops = []
+    for op, support in zip(oracle.ops, reach.before):
+        if isinstance(op, ControlledPrepare):
+            op = op.with_care({value_of(s, op.controls) for s in support})
+        ops.append(op)
     return oracle.with_ops(ops)

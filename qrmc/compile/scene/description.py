@@ -9,9 +9,10 @@ import numpy as np
 from qrmc.compile.walk.directions import DirectionTable
 from qrmc.files.manifest import CHANNELS
 
-__all__ = ["Material", "PixelSpec", "Scene", "MATERIAL_KINDS", "CHANNELS"]
+__all__ = ["Material", "PixelSpec", "Scene", "MATERIAL_KINDS", "CHANNELS", "WALKS"]
 
-MATERIAL_KINDS = ("air", "lambertian", "specular")
+MATERIAL_KINDS = ("air", "lambertian", "specular", "glossy", "tabulated")
+WALKS = ("coined", "history", "szegedy")
 
 
 @dataclass(frozen=True)
@@ -20,6 +21,11 @@ class Material:
     kind: str  # one of MATERIAL_KINDS
     reflectance: tuple[float, float, float]
     emission: tuple[float, float, float]
+    lobe: str = "uniform"  # lambertian: "uniform" (the thesis' coin) or "cosine"
+    exponent: float = 0.0  # glossy: the Phong exponent
+    matrix: tuple | None = None  # tabulated: P[o][i] = p(o|i), column-(sub)stochastic
+    where: str = ""  # the field defining the material, for errors found after loading
+    line: int | None = None
 
     @property
     def is_surface(self) -> bool:
@@ -46,6 +52,7 @@ class Scene:
     normal_overrides: dict[tuple[int, ...], tuple[float, ...]]
     pixels: PixelSpec
     lines: dict[str, int] = field(default_factory=dict)  # field -> line, for errors found later
+    walk: str = "coined"  # one of WALKS: how the oracle encodes scattering (docs/circuits.md)
 
     @property
     def dims(self) -> int:

@@ -9,15 +9,16 @@ import numpy as np
 from qrmc.compile.walk.directions import (DirectionTable, DirectionTableError, builtin_vectors, min_fraction_bits,
                           resolution_problem, MAX_FRACTION_BITS)
 from qrmc.errors import InputError
-from .description import CHANNELS, MATERIAL_KINDS, Material, PixelSpec, Scene
+from .description import CHANNELS, MATERIAL_KINDS, WALKS, Material, PixelSpec, Scene
+from .material_options import OPTION_KEYS, material_options
 from .yamlnode import Node, load_yaml_file
 
 __all__ = ["load_scene", "MAX_STEPS"]
 
 MAX_STEPS = 16
 TOP_KEYS = {"name", "size", "steps", "directions", "fraction_bits", "materials", "legend", "fill",
-            "layers", "boxes", "normals", "pixels"}
-MATERIAL_KEYS = {"type", "reflectance", "emission"}
+            "layers", "boxes", "normals", "pixels", "walk"}
+MATERIAL_KEYS = {"type", "reflectance", "emission"}.union(*OPTION_KEYS.values())
 
 
 def load_scene(path: str | os.PathLike) -> Scene:
@@ -34,7 +35,7 @@ def load_scene(path: str | os.PathLike) -> Scene:
     if steps > MAX_STEPS:
         raise top["steps"].error(f"expected at most {MAX_STEPS} steps, got {steps}")
     table = _directions(top["directions"], top.get("fraction_bits"), len(size), path)
-    materials = _materials(top["materials"])
+    materials = _materials(top["materials"], table.count, path)
     index = {m.name: i for i, m in enumerate(materials)}
     grid = _grid(top, size, materials, index)
     used = set(np.unique(grid).tolist())
@@ -44,8 +45,12 @@ def load_scene(path: str | os.PathLike) -> Scene:
                 f"material '{m.name}' is defined but no voxel uses it (a typo?)")
     normals = _normals(top.get("normals"), size, grid, materials)
     pixels = _pixels(top.get("pixels"), size)
+    walk = top["walk"].string() if "walk" in top else "coined"
+    if walk not in WALKS:
+        raise top["walk"].error(f"expected walk {', '.join(WALKS)}, got {walk!r}")
     return Scene(name=name, source=path, size=size, steps=steps, directions=table,
-                 materials=materials, grid=grid, normal_overrides=normals, pixels=pixels, lines=lines)
+                 materials=materials, grid=grid, normal_overrides=normals, pixels=pixels, lines=lines,
+                 walk=walk)
 
 
 def _size(node: Node) -> tuple[int, ...]:
@@ -126,7 +131,7 @@ def _rgb(node: Node, *, upper: float | None) -> tuple[float, float, float]:
     return tuple(vals)
 
 
-def _materials(node: Node) -> tuple[Material, ...]:
+def _materials(node: Node, d: int, scene_path: str) -> tuple[Material, ...]:
     out = []
     for name, mnode in node.mapping().items():
         spec = mnode.mapping(MATERIAL_KEYS, required={"type"})
@@ -138,7 +143,8 @@ def _materials(node: Node) -> tuple[Material, ...]:
             raise mnode.error(f"a {kind} material needs 'reflectance'")
         refl = _rgb(spec["reflectance"], upper=1.0) if "reflectance" in spec else (1.0, 1.0, 1.0)
         emis = _rgb(spec["emission"], upper=None) if "emission" in spec else (0.0, 0.0, 0.0)
-        out.append(Material(name=name, kind=kind, reflectance=refl, emission=emis))
+        out.append(Material(name=name, kind=kind, reflectance=refl, emission=emis,
+                            **material_options(kind, spec, mnode, d, scene_path)))
     if not out:
         raise node.error("expected at least one material")
     return tuple(out)

@@ -13,6 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .materials import CoinError, lambertian_coin, specular_coin
+from .scattering import (ScatterError, check_reciprocity, coin_probabilities, cosine_lambertian,
+                         phong_glossy)
 from qrmc.errors import InputError
 from qrmc.compile.scene.description import Scene
 
@@ -36,13 +38,20 @@ class Pixel:
 class WalkModel:
     scene: Scene
     normals: dict  # cell -> table index of the snapped normal
-    coins: tuple  # distinct d x d coin matrices
+    coins: tuple  # distinct d x d coin matrices; None where a material has no unitary coin
     coin_of: np.ndarray  # grid-shaped coin index, -1 for identity
     le: np.ndarray  # grid + (3,) emission divided by emission_scale, in [0, 1]
     lr: np.ndarray  # grid + (3,) reflectance in [0, 1]
     emission_scale: float
     pixels: tuple[Pixel, ...]
     skipped: tuple  # (cell, reason) for light-map cells with no oracle
+    transitions: tuple = ()  # per coin: P[o, i] = p(o|i), column-(sub)stochastic (|C|^2 for a coin)
+    walk: str = "coined"  # scene.walk, or the compile's --walk
+
+    def coinless(self) -> list[str]:
+        """Names of the materials the coined walk cannot encode (no unitary coin)."""
+        names = {self.scene.material_at(c).name for c in self.normals if self.coins[self.coin_of[c]] is None}
+        return sorted(names)
 
     @property
     def table(self):
@@ -79,12 +88,27 @@ def _derived_normal(scene: Scene, cell) -> np.ndarray | None:
     return None
 
 
+def _scattering(mat, table, normal) -> tuple[np.ndarray | None, np.ndarray]:
+    """(unitary coin or None, p(o|i)) of a surface material at one normal (docs/scene-format.md)."""
+    if mat.kind == "specular" or (mat.kind == "lambertian" and mat.lobe == "uniform"):
+        coin = (specular_coin if mat.kind == "specular" else lambertian_coin)(table, normal)
+        return coin, coin_probabilities(coin)
+    if mat.kind == "lambertian":
+        return None, cosine_lambertian(table, normal)
+    if mat.kind == "glossy":
+        return None, phong_glossy(table, normal, mat.exponent)
+    p = np.array(mat.matrix, float)
+    check_reciprocity(table, normal, p)
+    return None, p
+
+
 def build_walk(scene: Scene) -> WalkModel:
     table = scene.directions
     unit = table.unit
     normals: dict = {}
     coin_index: dict = {}
     coins: list[np.ndarray] = []
+    transitions: list[np.ndarray] = []
     coin_of = np.full(scene.size, -1, dtype=np.int64)
     le = np.zeros(scene.size + (3,))
     lr = np.zeros(scene.size + (3,))
@@ -100,15 +124,18 @@ def build_walk(scene: Scene) -> WalkModel:
             continue  # interior voxel: no air neighbour; reachability checks it is never entered
         n = table.snap(vec)
         normals[cell] = n
-        key = (mat.kind, n)
+        key = (mat.kind, mat.lobe, mat.exponent, mat.matrix, n)
         if key not in coin_index:
-            make = lambertian_coin if mat.kind == "lambertian" else specular_coin
             try:
-                coins.append(make(table, unit[n]))
-            except CoinError as exc:
+                coin, p = _scattering(mat, table, unit[n])
+            except (CoinError, ScatterError) as exc:
+                field, line = ((mat.where + ".matrix", mat.line) if mat.kind == "tabulated"
+                               else ("directions", scene.lines.get("directions")))
                 raise InputError(f"material '{mat.name}' at voxel {list(cell)} with normal "
                                  f"{tuple(np.round(unit[n], 6))}: {exc}", file=scene.source,
-                                 field="directions", line=scene.lines.get("directions")) from None
+                                 field=field, line=line) from None
+            coins.append(coin)
+            transitions.append(p)
             coin_index[key] = len(coins) - 1
         coin_of[cell] = coin_index[key]
     scale = max(1.0, float(le.max()))
@@ -125,4 +152,5 @@ def build_walk(scene: Scene) -> WalkModel:
         else:
             skipped.append((cell, "interior voxel: no air neighbour and no normal override"))
     return WalkModel(scene=scene, normals=normals, coins=tuple(coins), coin_of=coin_of, le=le, lr=lr,
-                     emission_scale=scale, pixels=tuple(pixels), skipped=tuple(skipped))
+                     emission_scale=scale, pixels=tuple(pixels), skipped=tuple(skipped),
+                     transitions=tuple(transitions), walk=scene.walk)
