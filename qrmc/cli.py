@@ -63,9 +63,12 @@ def _print_stats(stats: dict, out) -> None:
               help="compact keeps ctrl @ modifiers; portable decomposes to U and cx.")
 @click.option("--target", type=click.Choice(["openqasm", "braket"]), default="openqasm", show_default=True,
               help="braket: Amazon Braket's built-in gate names, no stdgates include.")
+@click.option("--walk", type=click.Choice(["coined", "history", "szegedy"]), default=None,
+              help="Override the scene's walk: coined (thesis ch. 4, default), history (exact classical "
+                   "value, any material), szegedy (thesis eqs. 6.6-6.8, compile-only).")
 @click.option("--json", "as_json", is_flag=True, help="Print the statistics as JSON.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
-def compile_cmd(scene, out_dir, profile, target, as_json, quiet):
+def compile_cmd(scene, out_dir, profile, target, walk, as_json, quiet):
     """Compile SCENE (YAML) into one OpenQASM 3 oracle per pixel and channel.
 
     Writes DIR/px_<x>_<y>_<channel>.qasm, DIR/manifest.json and DIR/stats.json, all or nothing.
@@ -79,7 +82,7 @@ def compile_cmd(scene, out_dir, profile, target, as_json, quiet):
 
     bar = TqdmProgress("compiling", enabled=not quiet and not as_json)
     try:
-        result = compile_scene(scene, out_dir, profile=profile, target=target, progress=bar)
+        result = compile_scene(scene, out_dir, profile=profile, target=target, progress=bar, walk=walk)
     finally:
         bar.close()
     if as_json:
@@ -284,9 +287,12 @@ def reference_cmd(scene, method, samples, seed, out_path, as_json):
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option("--workers", type=int, default=2, show_default=True)
 @click.option("--fresh", is_flag=True, help="Discard earlier results instead of resuming.")
+@click.option("--walk", type=click.Choice(["coined", "history", "szegedy"]), default=None,
+              help="Override the scene's walk: coined (thesis ch. 4, default), history (exact classical "
+                   "value, any material), szegedy (thesis eqs. 6.6-6.8, compile-only).")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 @click.option("--quiet", is_flag=True, help="No progress bars.")
-def render_cmd(scene, out_dir, mode, estimator, epsilon, seed, workers, fresh, as_json, quiet):
+def render_cmd(scene, out_dir, mode, estimator, epsilon, seed, workers, fresh, walk, as_json, quiet):
     """Compile, simulate, estimate and picture SCENE, with its error against the exact reference.
 
     \b
@@ -301,7 +307,7 @@ def render_cmd(scene, out_dir, mode, estimator, epsilon, seed, workers, fresh, a
     bars = [TqdmProgress(d, enabled=not quiet and not as_json) for d in ("compiling", "estimating")]
     try:
         res = render_scene(scene, out_dir, settings=settings, workers=workers, fresh=fresh,
-                           compile_progress=bars[0], run_progress=bars[1])
+                           compile_progress=bars[0], run_progress=bars[1], walk=walk)
     finally:
         for b in bars:
             b.close()
@@ -312,7 +318,7 @@ def render_cmd(scene, out_dir, mode, estimator, epsilon, seed, workers, fresh, a
     big = s["largest_oracle"]
     err, ex = s["error_vs_reference"], s["exact_quantum_vs_reference"]
     w = s["wall_seconds"]
-    click.echo(f"{s['scene']}: {s['pixels']} pixels x 3 channels = {s['oracles']} oracles "
+    click.echo(f"{s['scene']} ({s['walk']} walk): {s['pixels']} pixels x 3 channels = {s['oracles']} oracles "
                f"({s['simulations']} distinct simulations)")
     click.echo(f"  largest oracle   {big['qubits']} qubits, depth {big['depth']}, {big['cx']} CX in {{cx, u}}")
     click.echo(f"  estimation       {mode} mode, {estimator}, epsilon {epsilon}: {s['oracle_calls']} oracle calls")
@@ -321,7 +327,7 @@ def render_cmd(scene, out_dir, mode, estimator, epsilon, seed, workers, fresh, a
         f"{c} {err[c]['rmse']:.4f}" for c in "rgb") + f"  (max |err| {err['all']['max']:.4f})")
     if ex is not None:
         click.echo("  exact quantum value vs reference " + ", ".join(
-            f"{c} {ex[c]['rmse']:.4f}" for c in "rgb") + f"  (walk interference; max {ex['all']['max']:.4f})")
+            f"{c} {ex[c]['rmse']:.3g}" for c in "rgb") + f"  (walk interference; max {ex['all']['max']:.3g})")
     for name, path in s["images"].items():
         click.echo(f"  {name:<16} {path}")
 

@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import os
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from qrmc.compile.circuit.lower import lower
 from qrmc.compile.emission import file_entry, file_header, manifest_document
-from qrmc.compile.circuit.assemble import assemble
+from qrmc.compile.circuit.walks import assemble_walk, require_walk_supported
+from qrmc.compile.scene.description import WALKS
 from qrmc.qasm import emit_qasm, for_profile
 from qrmc.qasm.profiles import PROFILES
 from qrmc.qasm.targets import TARGETS
@@ -41,7 +42,7 @@ def qasm_file_name(pixel, channel: int) -> str:
 
 
 def compile_scene(scene_path, out_dir=None, *, profile: str = "portable", target: str = "openqasm",
-                  passes=PASSES, progress=None) -> CompileResult:
+                  passes=PASSES, progress=None, walk: str | None = None) -> CompileResult:
     """Compile every pixel and channel.  Nothing is written unless the whole compile succeeds."""
     if profile not in PROFILES:
         raise InputError(f"unknown profile '{profile}'; expected one of {', '.join(PROFILES)}", field="--profile")
@@ -50,10 +51,15 @@ def compile_scene(scene_path, out_dir=None, *, profile: str = "portable", target
     if target == "braket" and profile != "portable":
         raise InputError("the braket target needs the portable profile (Braket's simulator mis-applies "
                          "ctrl @ on non-adjacent qubits)", field="--profile")
+    if walk is not None and walk not in WALKS:
+        raise InputError(f"unknown walk '{walk}'; expected one of {', '.join(WALKS)}", field="--walk")
     manager = PassManager(passes)
     start = time.perf_counter()
     scene = load_scene(scene_path)
+    if walk is not None:  # the command line overrides the scene's `walk:`
+        scene = replace(scene, walk=walk)
     model = build_walk(scene)
+    require_walk_supported(model)
     check_walks(model)
     out_dir = out_dir or default_out_dir(scene.name)
     scene_sha = sha256_file(scene.source)
@@ -63,7 +69,7 @@ def compile_scene(scene_path, out_dir=None, *, profile: str = "portable", target
     entries, per_file = [], {}
     with staged_directory(out_dir) as stage:
         for pixel, channel in jobs:
-            oracle = manager.run(assemble(model, pixel, channel))
+            oracle = manager.run(assemble_walk(model, pixel, channel))
             qc = lower(oracle)
             emitted = for_profile(qc, profile)
             text = emit_qasm(emitted, header=file_header(model, oracle, pixel, channel, profile, target,

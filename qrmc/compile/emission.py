@@ -25,6 +25,7 @@ def file_header(model, oracle, pixel, channel, profile, target, scene_sha) -> st
         f"pixel: {list(pixel.cell)} ({pixel.kind}; gathers from {gathers}), channel: {CHANNELS[channel]}",
         f"steps: {s}, directions: {model.table.name} ({model.table.count}), "
         f"fraction_bits: {model.table.fraction_bits}",
+        f"walk: {model.walk}",
         f"registers: {regs}",
     ]
     if dropped:
@@ -67,7 +68,8 @@ def manifest_document(model, entries, *, profile, target, scene_sha, passes) -> 
         "qrmc_version": __version__,
         "scene": {"name": scene.name, "source": os.path.abspath(scene.source), "sha256": scene_sha,
                   "size": list(scene.size), "steps": scene.steps, "directions": model.table.name,
-                  "direction_count": model.table.count, "fraction_bits": model.table.fraction_bits},
+                  "direction_count": model.table.count, "fraction_bits": model.table.fraction_bits,
+                  "walk": model.walk},
         "channels": list(CHANNELS),
         "emission_scale": model.emission_scale,
         "profile": profile,

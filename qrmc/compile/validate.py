@@ -4,7 +4,8 @@ from __future__ import annotations
 
 
 from qrmc.compile.circuit.ir import Shift
-from qrmc.compile.circuit.assemble import AXES, assemble
+from qrmc.compile.circuit.assemble import AXES
+from qrmc.compile.circuit.walks import validation_oracle
 from qrmc.errors import InputError
 from qrmc.compile.passes.reach import reachability, value_of
 from qrmc.compile.walk.walk_model import WalkModel
@@ -16,16 +17,15 @@ def check_walks(model: WalkModel) -> None:
     scene = model.scene
     f = model.table.fraction_bits
     for pixel in model.pixels:
-        oracle = assemble(model, pixel, 0)
+        oracle = validation_oracle(model, pixel)
         reach = reachability(oracle)
         axes = [oracle.layout[AXES[a]].qubits for a in range(scene.dims)]
-        dirq = oracle.layout["dir"].qubits
         if reach.leaks:
             index, state, _ = reach.leaks[0]
             op = oracle.ops[index]
             assert isinstance(op, Shift)
             cell = [value_of(state, ax) >> f for ax in axes]
-            w = value_of(state, dirq)
+            w = value_of(state, op.dir_qubits)
             vec = tuple(float(v) for v in model.table.vectors[w])
             raise InputError(
                 f"open boundary: a walker from pixel {list(pixel.cell)} at voxel {cell} moving {vec} "

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from qrmc.compile.compiler import compile_scene
+from qrmc.errors import InputError
 from qrmc.files.atomic import write_json_atomic
 from .images import save_comparison_png, save_interpolated_png, save_lightmap_png
 from qrmc.reference import reference_lightmap
@@ -48,12 +49,16 @@ def error_table(estimate: np.ndarray, reference: np.ndarray) -> dict:
 
 
 def render_scene(scene_path, out_dir=None, *, settings: RunSettings = RunSettings(), workers: int = 2,
-                 fresh: bool = False, compile_progress=None, run_progress=None) -> RenderResult:
+                 fresh: bool = False, compile_progress=None, run_progress=None,
+                 walk: str | None = None) -> RenderResult:
     t0 = time.perf_counter()
     scene = load_scene(scene_path)
+    if (walk or scene.walk) == "szegedy":
+        raise InputError("the szegedy walk is compile-only: its Pr(out = 1) is not the pixel value "
+                         "(docs/circuits.md); render with --walk history or coined", field="--walk")
     out_dir = os.fspath(out_dir or os.path.join("renders", scene.name))
     qasm_dir = os.path.join(out_dir, "qasm")
-    compiled = compile_scene(scene_path, qasm_dir, profile="compact", progress=compile_progress)
+    compiled = compile_scene(scene_path, qasm_dir, profile="compact", progress=compile_progress, walk=walk)
     run = run_folder(qasm_dir, settings, os.path.join(out_dir, "run"), workers=workers, fresh=fresh,
                      progress=run_progress)
     model = build_walk(scene)
@@ -72,7 +77,7 @@ def render_scene(scene_path, out_dir=None, *, settings: RunSettings = RunSetting
     stats = compiled.stats["summary"]
     big = stats["largest"]
     summary = {
-        "scene": scene.name, "pixels": len(model.pixels), "oracles": stats["files"],
+        "scene": scene.name, "walk": compiled.manifest["scene"]["walk"], "pixels": len(model.pixels), "oracles": stats["files"],
         "simulations": run.simulations, "max_qubits": stats["max_qubits"],
         "largest_oracle": {"file": big["file"], "qubits": big["qubits"], "cx": big["cx_u"]["cx"],
                            "depth": big["cx_u"]["depth"]},
