@@ -60,6 +60,10 @@ def compile_scene(scene_path, out_dir=None, *, profile: str = "portable", target
         scene = replace(scene, walk=walk)
     model = build_walk(scene)
     require_walk_supported(model)
+    if model.walk == "szegedy":  # reachability does not model its reflections
+        from qrmc.compile.circuit.assemble_szegedy import SZEGEDY_PASSES
+
+        manager = PassManager(tuple(n for n in manager.names if n in SZEGEDY_PASSES))
     check_walks(model)
     out_dir = out_dir or default_out_dir(scene.name)
     scene_sha = sha256_file(scene.source)

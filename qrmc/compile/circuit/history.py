@@ -36,6 +36,7 @@ class ControlledPrepare:
     amplitudes: np.ndarray  # (2**len(controls), 2**len(targets)), real >= 0, unit rows
     absorb: bool = False
     care: frozenset | None = None
+    inverse: bool = False  # the adjoint (the Szegedy walk's U^dagger); reachability does not model it
 
     def operands(self) -> tuple[int, ...]:
         return self.targets + self.controls
@@ -96,8 +97,11 @@ def reduce_controls(angles: np.ndarray, cared: np.ndarray, nbits: int) -> tuple[
 
 
 def lower_controlled_prepare(qc: QuantumCircuit, op: ControlledPrepare) -> None:
+    sub = QuantumCircuit(qc.num_qubits) if op.inverse else qc
     for b, angles, cared in rotation_tables(op):
         wires = list(op.controls) + list(op.targets[b + 1:])
         keep, reduced = reduce_controls(angles, cared, len(wires))
-        multiplexed_rotation(qc, "y", op.targets[b], [wires[k] for k in keep], reduced)
+        multiplexed_rotation(sub, "y", op.targets[b], [wires[k] for k in keep], reduced)
+    if op.inverse:
+        qc.compose(sub.inverse(), inplace=True)
 

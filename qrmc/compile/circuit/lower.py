@@ -11,6 +11,7 @@ from .pathsum import lower_path_term
 from .encode import lower_sample
 from .shift import lower_shift
 from .history import ControlledPrepare, lower_controlled_prepare
+from .szegedy import Copy, ReflectZero, SwapRegisters, lower_copy, lower_reflect_zero, lower_swap
 
 __all__ = ["lower", "lower_op"]
 
@@ -23,6 +24,9 @@ _LOWER = {
     Sample: lower_sample,
     PathTerm: lower_path_term,
     ControlledPrepare: lower_controlled_prepare,
+    Copy: lower_copy,
+    ReflectZero: lower_reflect_zero,
+    SwapRegisters: lower_swap,
 }
 
 
