@@ -53,11 +53,11 @@ def test_szegedy_circuit_matches_numpy_model_of_the_equations(sz):
 
 def test_szegedy_value_is_not_the_classical_one(sz):
     gaps = []
-    for px in sz.pixels[4:8]:
+    for px in (sz.pixels[1], sz.pixels[9]):  # the light's cell (1, 0) and an air cell (1, 2)
         o = assemble_szegedy(sz, px, 0)
         p = probability_one(szegedy_state(sz, px, 0, o.layout), o.objective)
         gaps.append(abs(p - exponential_probability(sz, px, 0)))
-    assert max(gaps) > 1e-3  # the reflection C|b>|a> = 2 sqrt(P(b->a)) |phi_b> - |b>|a> is no transition
+    assert min(gaps) > 0.1  # 0.5 against 0 and 0 against 0.125: the reflection C|b>|a> = 2 sqrt(P(b->a)) |phi_b> - |b>|a> is no transition
 
 
 def test_szegedy_compiles_but_does_not_render(scene_file, tmp_path, capsys):
