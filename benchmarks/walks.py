@@ -1,6 +1,6 @@
 """Qubits and {cx, u} CX of the coined, history and szegedy walks on the same scenes, in one run.
 
-    python benchmarks/walks.py [--json docs/data/walks.json] [--every N] [scenes/*.yaml ...]
+    python benchmarks/walks.py [--json docs/data/walks.json] [--every N] [--walk W ...] [scenes/*.yaml ...]
 
 Compiles every scene with each walk (portable profile: Qiskit transpiler, {cx, u}, optimization level 1)
 and reports the widest oracle, the largest oracle's CX and the CX over all compiled oracles.  A walk a
@@ -51,6 +51,7 @@ def main() -> None:
     ap.add_argument("scenes", nargs="*", default=["scenes/room2d.yaml", "scenes/mirror2d.yaml",
                                                   "scenes/glossy2d.yaml"])
     ap.add_argument("--every", type=int, default=1)
+    ap.add_argument("--walk", action="append", choices=WALKS, default=None, help="only these walks")
     ap.add_argument("--json", default=None)
     args = ap.parse_args()
     out = {"date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="minutes"),
@@ -60,7 +61,7 @@ def main() -> None:
             name = os.path.splitext(os.path.basename(path))[0]
             src = _subset(path, args.every, tmp)
             row = {}
-            for walk in WALKS:
+            for walk in args.walk or WALKS:
                 t0 = time.perf_counter()
                 try:
                     res = compile_scene(src, os.path.join(tmp, f"{name}-{walk}"), profile="portable", walk=walk)
