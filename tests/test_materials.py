@@ -147,3 +147,12 @@ def test_bad_material_options(scene_file, tmp_path, capsys, spec, message):
     code = main(["compile", scene_file(text), "-o", str(tmp_path / "out"), "--quiet"])
     err = capsys.readouterr().err
     assert code == 2 and "materials.tab" in err and message in err, err
+
+
+def test_unknown_walk_key_is_refused(scene_file):
+    from qrmc.errors import InputError
+
+    path = scene_file(SCENE.format(matrix=GOOD).replace("walk: history", "walk: quantum"))
+    with pytest.raises(InputError) as err:
+        load_scene(path)
+    assert err.value.field == "walk" and err.value.line == 5 and "coined, history, szegedy" in str(err.value)
