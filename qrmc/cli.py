@@ -70,9 +70,12 @@ def _print_stats(stats: dict, out) -> None:
 @click.option("--shift", type=click.Choice(["march", "trace"]), default=None,
               help="Override the scene's shift: march (one table displacement per step) or trace (on to the next "
                    "surface: one step per bounce).")
+@click.option("--walk", type=click.Choice(["coined", "history", "szegedy"]), default=None,
+              help="Override the scene's walk: coined (thesis ch. 4, default), history (exact classical "
+                   "value, any material), szegedy (thesis eqs. 6.6-6.8, compile-only).")
 @click.option("--json", "as_json", is_flag=True, help="Print the statistics as JSON.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
-def compile_cmd(scene, out_dir, profile, target, table_dirs, shift, as_json, quiet):
+def compile_cmd(scene, out_dir, profile, target, table_dirs, shift, walk, as_json, quiet):
     """Compile SCENE (YAML) into one OpenQASM 3 oracle per pixel and channel.
 
     Writes DIR/px_<x>_<y>_<channel>.qasm, DIR/manifest.json and DIR/stats.json, all or nothing.
@@ -89,7 +92,7 @@ def compile_cmd(scene, out_dir, profile, target, table_dirs, shift, as_json, qui
     bar = TqdmProgress("compiling", enabled=not quiet and not as_json)
     try:
         result = compile_scene(scene, out_dir, profile=profile, target=target, progress=bar,
-                               table_dirs=table_dirs, shift=shift)
+                               table_dirs=table_dirs, shift=shift, walk=walk)
     finally:
         bar.close()
     if as_json:
@@ -342,9 +345,12 @@ def reference_cmd(scene, method, samples, bounces, lobe, seed, shift, out_path, 
 @click.option("--fresh", is_flag=True, help="Discard earlier results instead of resuming.")
 @click.option("--shift", type=click.Choice(["march", "trace"]), default=None,
               help="Override the scene's shift (trace: one walk step per bounce).")
+@click.option("--walk", type=click.Choice(["coined", "history", "szegedy"]), default=None,
+              help="Override the scene's walk: coined (thesis ch. 4, default), history (exact classical "
+                   "value, any material), szegedy (thesis eqs. 6.6-6.8, compile-only).")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 @click.option("--quiet", is_flag=True, help="No progress bars.")
-def render_cmd(scene, out_dir, mode, estimator, epsilon, seed, workers, fresh, shift, as_json, quiet):
+def render_cmd(scene, out_dir, mode, estimator, epsilon, seed, workers, fresh, shift, walk, as_json, quiet):
     """Compile, simulate, estimate and picture SCENE, with its error against the exact reference.
 
     \b
@@ -363,7 +369,7 @@ def render_cmd(scene, out_dir, mode, estimator, epsilon, seed, workers, fresh, s
     bars = [TqdmProgress(d, enabled=not quiet and not as_json) for d in ("compiling", "estimating")]
     try:
         res = render_scene(scene, out_dir, settings=settings, workers=workers, fresh=fresh, shift=shift,
-                           compile_progress=bars[0], run_progress=bars[1])
+                           compile_progress=bars[0], run_progress=bars[1], walk=walk)
     finally:
         for b in bars:
             b.close()
@@ -374,7 +380,7 @@ def render_cmd(scene, out_dir, mode, estimator, epsilon, seed, workers, fresh, s
     big = s["largest_oracle"]
     err, ex = s["error_vs_reference"], s["exact_quantum_vs_reference"]
     w = s["wall_seconds"]
-    click.echo(f"{s['scene']}: {s['pixels']} pixels x 3 channels = {s['oracles']} oracles "
+    click.echo(f"{s['scene']} ({s['walk']} walk): {s['pixels']} pixels x 3 channels = {s['oracles']} oracles "
                f"({s['simulations']} distinct simulations)")
     click.echo(f"  largest oracle   {big['qubits']} qubits, depth {big['depth']}, {big['cx']} CX in {{cx, u}}")
     click.echo(f"  estimation       {mode} mode, {estimator}, epsilon {epsilon}: {s['oracle_calls']} oracle calls")
@@ -383,7 +389,7 @@ def render_cmd(scene, out_dir, mode, estimator, epsilon, seed, workers, fresh, s
         f"{c} {err[c]['rmse']:.4f}" for c in "rgb") + f"  (max |err| {err['all']['max']:.4f})")
     if ex is not None:
         click.echo("  exact quantum value vs reference " + ", ".join(
-            f"{c} {ex[c]['rmse']:.4f}" for c in "rgb") + f"  (walk interference; max {ex['all']['max']:.4f})")
+            f"{c} {ex[c]['rmse']:.3g}" for c in "rgb") + f"  (walk interference; max {ex['all']['max']:.3g})")
     for name, path in s["images"].items():
         click.echo(f"  {name:<16} {path}")
 

@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import os
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from qrmc.compile.circuit.lower import lower
 from qrmc.compile.emission import file_entry, file_header, manifest_document
-from qrmc.compile.circuit.assemble import assemble
+from qrmc.compile.circuit.walks import assemble_walk, require_walk_supported
+from qrmc.compile.scene.description import WALKS
 from qrmc.qasm import emit_qasm, for_profile
 from qrmc.qasm.profiles import PROFILES
 from qrmc.qasm.targets import TARGETS, needs_portable
@@ -17,7 +18,7 @@ from qrmc.files.atomic import sha256_file, sha256_text, staged_directory, write_
 from qrmc.files.manifest import CHANNELS, MANIFEST_NAME, STATS_NAME
 from qrmc.files.output_folder import COMPILE_OUTPUT
 from .passes import PASSES, PassManager
-from qrmc.compile.scene.loader import load_scene, with_shift
+from qrmc.compile.scene.loader import TRACE_WALK, load_scene, with_shift
 from qrmc.qasm.gate_counts import file_stats, summarize
 from .validate import check_walks
 from qrmc.compile.walk.walk_model import WalkModel, build_walk
@@ -44,7 +45,7 @@ def qasm_file_name(pixel, channel: int) -> str:
 
 def compile_scene(scene_path, out_dir=None, *, profile: str = "portable", target: str = "openqasm",
                   passes=PASSES, shift: str | None = None, progress=None,
-                  table_dirs=()) -> CompileResult:
+                  table_dirs=(), walk: str | None = None) -> CompileResult:
     """Compile every pixel and channel.  Nothing is written unless the whole compile succeeds, and
     `out_dir` is replaced only if it is missing, empty or an earlier compile's output (files/output_folder.py)."""
     if profile not in PROFILES:
@@ -54,10 +55,21 @@ def compile_scene(scene_path, out_dir=None, *, profile: str = "portable", target
     if needs_portable(target) and profile != "portable":
         raise InputError(f"the {target} target needs the portable profile ({target} files take no gate "
                          "modifiers)", field="--profile")
+    if walk is not None and walk not in WALKS:
+        raise InputError(f"unknown walk '{walk}'; expected one of {', '.join(WALKS)}", field="--walk")
     manager = PassManager(passes)
     start = time.perf_counter()
     scene = with_shift(load_scene(scene_path, table_dirs=table_dirs), shift)
+    if walk is not None:  # the command line overrides the scene's `walk:`
+        scene = replace(scene, walk=walk)
+    if scene.shift == "trace" and scene.walk != "coined":
+        raise InputError(TRACE_WALK, file=scene.source, field="--walk")
     model = build_walk(scene)
+    require_walk_supported(model)
+    if model.walk == "szegedy":  # reachability does not model its reflections
+        from qrmc.compile.circuit.assemble_szegedy import SZEGEDY_PASSES
+
+        manager = PassManager(tuple(n for n in manager.names if n in SZEGEDY_PASSES))
     check_walks(model)
     out_dir = out_dir or default_out_dir(scene.name)
     scene_sha = sha256_file(scene.source)
@@ -68,7 +80,7 @@ def compile_scene(scene_path, out_dir=None, *, profile: str = "portable", target
     cleaned: list[str] = []
     with staged_directory(out_dir, rule=COMPILE_OUTPUT, protect=(scene.source,), cleaned=cleaned) as stage:
         for pixel, channel in jobs:
-            oracle = manager.run(assemble(model, pixel, channel))
+            oracle = manager.run(assemble_walk(model, pixel, channel))
             qc = lower(oracle)
             emitted = for_profile(qc, profile)
             text = emit_qasm(emitted, header=file_header(model, oracle, pixel, channel, profile, target,

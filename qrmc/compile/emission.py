@@ -26,6 +26,7 @@ def file_header(model, oracle, pixel, channel, profile, target, scene_sha) -> st
         f"steps: {s} ({'bounces: shift trace' if scene.shift == 'trace' else 'voxel steps: shift march'}), "
         f"directions: {model.table.name} ({model.table.count}), "
         f"fraction_bits: {model.table.fraction_bits}",
+        f"walk: {model.walk}",
         f"registers: {regs}",
     ]
     if dropped:
@@ -68,7 +69,8 @@ def manifest_document(model, entries, *, profile, target, scene_sha, passes) -> 
         "qrmc_version": __version__,
         "scene": {"name": scene.name, "source": os.path.abspath(scene.source), "sha256": scene_sha,
                   "size": list(scene.size), "steps": scene.steps, "shift": scene.shift, "directions": model.table.name,
-                  "direction_count": model.table.count, "fraction_bits": model.table.fraction_bits},
+                  "direction_count": model.table.count, "fraction_bits": model.table.fraction_bits,
+                  "walk": model.walk},
         "channels": list(CHANNELS),
         "emission_scale": model.emission_scale,
         "profile": profile,

@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import os
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from qrmc.compile.compiler import compile_scene
 from qrmc.files.atomic import save_npy_atomic as save_npy, write_json_atomic
 from qrmc.files.output_folder import RENDER_OUTPUT, check_replaceable
+from qrmc.errors import InputError
 from .images import save_comparison_png, save_interpolated_png, save_lightmap_png
 from qrmc.reference import reference_lightmap
 from qrmc.run import RunSettings, run_folder
@@ -44,17 +45,20 @@ def error_table(estimate: np.ndarray, reference: np.ndarray) -> dict:
 
 def render_scene(scene_path, out_dir=None, *, settings: RunSettings = RunSettings(), workers: int = 2,
                  fresh: bool = False, shift: str | None = None, compile_progress=None,
-                 run_progress=None) -> RenderResult:
+                 run_progress=None, walk: str | None = None) -> RenderResult:
     t0 = time.perf_counter()
     scene = with_shift(load_scene(scene_path), shift)
+    if (walk or scene.walk) == "szegedy":
+        raise InputError("the szegedy walk is compile-only: its Pr(out = 1) is not the pixel value "
+                         "(docs/circuits.md); render with --walk history or coined", field="--walk")
     out_dir = os.fspath(out_dir or os.path.join("renders", scene.name))
     check_replaceable(out_dir, RENDER_OUTPUT, protect=(scene_path,))  # render writes into it; only if ours
     qasm_dir = os.path.join(out_dir, "qasm")
     compiled = compile_scene(scene_path, qasm_dir, profile="compact", shift=scene.shift,
-                             progress=compile_progress)
+                             progress=compile_progress, walk=walk)
     run = run_folder(qasm_dir, settings, os.path.join(out_dir, "run"), workers=workers, fresh=fresh,
                      progress=run_progress)
-    model = build_walk(scene)
+    model = build_walk(replace(scene, walk=walk) if walk else scene)
     reference, _ = reference_lightmap(model, "exponential")
     quantum = np.load(os.path.join(run.out_dir, "lightmap.npy"))
     exact = np.load(os.path.join(run.out_dir, "lightmap_exact.npy")) if settings.noise is None else None
@@ -70,7 +74,8 @@ def render_scene(scene_path, out_dir=None, *, settings: RunSettings = RunSetting
     stats = compiled.stats["summary"]
     big = stats["largest"]
     summary = {
-        "scene": scene.name, "shift": scene.shift, "pixels": len(model.pixels), "oracles": stats["files"],
+        "scene": scene.name, "shift": scene.shift, "walk": compiled.manifest["scene"]["walk"],
+        "pixels": len(model.pixels), "oracles": stats["files"],
         "simulations": run.simulations, "max_qubits": stats["max_qubits"],
         "largest_oracle": {"file": big["file"], "qubits": big["qubits"], "cx": big["cx_u"]["cx"],
                            "depth": big["cx_u"]["depth"]},

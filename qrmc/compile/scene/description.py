@@ -9,10 +9,11 @@ import numpy as np
 from qrmc.compile.walk.directions import DirectionTable
 from qrmc.files.manifest import CHANNELS
 
-__all__ = ["Material", "PixelSpec", "Scene", "MATERIAL_KINDS", "CHANNELS", "SHIFTS"]
+__all__ = ["Material", "PixelSpec", "Scene", "MATERIAL_KINDS", "CHANNELS", "SHIFTS", "WALKS"]
 
-MATERIAL_KINDS = ("air", "lambertian", "specular")
+MATERIAL_KINDS = ("air", "lambertian", "specular", "glossy", "tabulated")
 SHIFTS = ("march", "trace")
+WALKS = ("coined", "history", "szegedy")
 
 
 @dataclass(frozen=True)
@@ -21,6 +22,11 @@ class Material:
     kind: str  # one of MATERIAL_KINDS
     reflectance: tuple[float, float, float]
     emission: tuple[float, float, float]
+    lobe: str = "uniform"  # lambertian: "uniform" (the thesis' coin) or "cosine"
+    exponent: float = 0.0  # glossy: the Phong exponent
+    matrix: tuple | None = None  # tabulated: P[o][i] = p(o|i), column-(sub)stochastic
+    where: str = ""  # the field defining the material, for errors found after loading
+    line: int | None = None
 
     @property
     def is_surface(self) -> bool:
@@ -48,6 +54,7 @@ class Scene:
     pixels: PixelSpec
     lines: dict[str, int] = field(default_factory=dict)  # field -> line, for errors found later
     shift: str = "march"  # one of SHIFTS: a step moves one table displacement, or on to the next surface
+    walk: str = "coined"  # one of WALKS: how the oracle encodes scattering (docs/circuits.md)
 
     @property
     def dims(self) -> int:

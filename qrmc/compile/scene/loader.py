@@ -11,7 +11,8 @@ import numpy as np
 from qrmc.compile.walk.directions import (DirectionTable, DirectionTableError, builtin_vectors, min_fraction_bits,
                           resolution_problem, MAX_FRACTION_BITS)
 from qrmc.errors import InputError
-from .description import CHANNELS, MATERIAL_KINDS, SHIFTS, Material, PixelSpec, Scene
+from .description import CHANNELS, MATERIAL_KINDS, SHIFTS, WALKS, Material, PixelSpec, Scene
+from .material_options import OPTION_KEYS, material_options
 from .yamlnode import Node, excerpt, load_yaml_file
 
 __all__ = ["load_scene", "with_shift", "walk_qubits", "MAX_STEPS", "MAX_VOXELS", "MAX_QUBITS", "MAX_NAME"]
@@ -26,8 +27,8 @@ MAX_DIRECTIONS = 256  # as circle:256; the repeat check is quadratic
 MAX_DISPLACEMENT = 1 << 20  # voxels per step and axis, so that quantized shifts fit an int64
 MAX_EMISSION = 1e12  # keeps value_scale = steps * emission_scale finite and exact to many digits
 TOP_KEYS = {"name", "size", "steps", "shift", "directions", "fraction_bits", "materials", "legend", "fill",
-            "layers", "boxes", "normals", "pixels"}
-MATERIAL_KEYS = {"type", "reflectance", "emission"}
+            "layers", "boxes", "normals", "pixels", "walk"}
+MATERIAL_KEYS = {"type", "reflectance", "emission"}.union(*OPTION_KEYS.values())
 
 
 def load_scene(path: str | os.PathLike, *, table_dirs=()) -> Scene:
@@ -53,7 +54,7 @@ def load_scene(path: str | os.PathLike, *, table_dirs=()) -> Scene:
         raise top["size"].error(f"this scene's oracles would need {qubits} qubits (size {list(size)}, "
                                 f"{table.fraction_bits} fraction bits, {table.count} directions, {steps} steps); "
                                 f"the budget is {MAX_QUBITS}")
-    materials = _materials(top["materials"])
+    materials = _materials(top["materials"], table.count, path)
     index = {m.name: i for i, m in enumerate(materials)}
     grid = _grid(top, size, materials, index)
     used = set(np.unique(grid).tolist())
@@ -66,8 +67,14 @@ def load_scene(path: str | os.PathLike, *, table_dirs=()) -> Scene:
     absorbing = _absorbing_air(materials) if shift == "trace" else None
     if absorbing is not None:
         raise top["materials"].mapping()[absorbing].error(TRACE_AIR)
+    walk = top["walk"].string() if "walk" in top else "coined"
+    if walk not in WALKS:
+        raise top["walk"].error(f"expected walk {', '.join(WALKS)}, got {excerpt(walk)}")
+    if shift == "trace" and walk != "coined":
+        raise top["shift"].error(TRACE_WALK)
     return Scene(name=name, source=path, size=size, steps=steps, shift=shift, directions=table,
-                 materials=materials, grid=grid, normal_overrides=normals, pixels=pixels, lines=lines)
+                 materials=materials, grid=grid, normal_overrides=normals, pixels=pixels, lines=lines,
+                 walk=walk)
 
 
 def walk_qubits(size, fraction_bits: int, directions: int, steps: int) -> int:
@@ -77,6 +84,7 @@ def walk_qubits(size, fraction_bits: int, directions: int, steps: int) -> int:
     return position + max(1, math.ceil(math.log2(directions))) + steps + (steps - 1) + step + 1
 
 
+TRACE_WALK = "shift: trace is built for the coined walk only (not yet for history or szegedy); use shift: march"
 TRACE_AIR = ("shift: trace jumps over the air between surfaces, so it cannot apply an absorbing air "
              "(reflectance < 1); use shift: march")
 
@@ -93,6 +101,8 @@ def with_shift(scene: Scene, shift: str | None) -> Scene:
         raise InputError(f"unknown shift '{shift}'; expected one of: {', '.join(SHIFTS)}", field="--shift")
     if shift == "trace" and _absorbing_air(scene.materials) is not None:
         raise InputError(TRACE_AIR, file=scene.source, field="--shift")
+    if shift == "trace" and scene.walk != "coined":
+        raise InputError(TRACE_WALK, file=scene.source, field="--shift")
     return replace(scene, shift=shift)
 
 
@@ -206,7 +216,7 @@ def _rgb(node: Node, *, upper: float | None) -> tuple[float, float, float]:
     return tuple(vals)
 
 
-def _materials(node: Node) -> tuple[Material, ...]:
+def _materials(node: Node, d: int, scene_path: str) -> tuple[Material, ...]:
     out = []
     for name, mnode in node.mapping().items():
         spec = mnode.mapping(MATERIAL_KEYS, required={"type"})
@@ -218,7 +228,8 @@ def _materials(node: Node) -> tuple[Material, ...]:
             raise mnode.error(f"a {kind} material needs 'reflectance'")
         refl = _rgb(spec["reflectance"], upper=1.0) if "reflectance" in spec else (1.0, 1.0, 1.0)
         emis = _rgb(spec["emission"], upper=MAX_EMISSION) if "emission" in spec else (0.0, 0.0, 0.0)
-        out.append(Material(name=name, kind=kind, reflectance=refl, emission=emis))
+        out.append(Material(name=name, kind=kind, reflectance=refl, emission=emis,
+                            **material_options(kind, spec, mnode, d, scene_path)))
     if not out:
         raise node.error("expected at least one material")
     return tuple(out)
