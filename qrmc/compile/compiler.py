@@ -1,14 +1,24 @@
-"""The straight-line driver: scene file -> walk -> oracles -> passes -> QASM files, manifest, stats."""
+"""The straight-line driver: scene file -> walk -> oracles -> passes -> QASM files, manifest, stats.
+
+Scene-wide work (circuit tables, the walk check and its reachable coin voxels) runs once; each pixel's
+three channels then share one reachability memo.  `workers` > 1 compiles pixels in a process pool; files
+are written by this process in the serial order, so the output is the same for any worker count.
+"""
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 
+import numpy as np
+
+from qrmc.compile.circuit.ir import Coin, PrepareState
 from qrmc.compile.circuit.lower import lower
 from qrmc.compile.emission import file_entry, file_header, manifest_document
-from qrmc.compile.circuit.assemble import assemble
+from qrmc.compile.circuit.assemble import assemble, scene_circuit_data
 from qrmc.qasm import emit_qasm, for_profile
 from qrmc.qasm.profiles import PROFILES
 from qrmc.qasm.targets import TARGETS
@@ -18,7 +28,7 @@ from qrmc.files.manifest import CHANNELS, MANIFEST_NAME, STATS_NAME
 from .passes import PASSES, PassManager
 from qrmc.compile.scene.loader import load_scene
 from qrmc.qasm.gate_counts import file_stats, summarize
-from .validate import check_walks
+from .validate import check_walks, WalkSupport
 from qrmc.compile.walk.walk_model import WalkModel, build_walk
 
 __all__ = ["compile_scene", "CompileResult", "default_out_dir", "qasm_file_name"]
@@ -40,9 +50,121 @@ def qasm_file_name(pixel, channel: int) -> str:
     return f"px_{pixel.label}_{CHANNELS[channel]}.qasm"
 
 
+@dataclass(frozen=True)
+class _Job:
+    """Everything a pixel's compile reads; built once, inherited by pool workers."""
+
+    model: WalkModel
+    data: object
+    support: WalkSupport
+    manager: PassManager
+    profile: str
+    target: str
+    scene_sha: str
+
+
+_JOB: _Job | None = None
+_BODIES: dict = {}  # circuit key -> (QASM text without header, file stats), per process and job
+_SPLICE_OK: dict = {}  # id(job) -> whether _with_header reproduces emit_qasm's header placement
+
+
+def _op_key(op):
+    if isinstance(op, Coin):  # within a scene a coin index names one matrix
+        return ("C", op.step, op.dir_qubits, op.pos_qubits, tuple((g.coin, g.cubes) for g in op.groups))
+    if isinstance(op, PrepareState):
+        return ("P", op.qubits, np.asarray(op.amplitudes).tobytes())
+    return op
+
+
+def circuit_key(oracle) -> tuple:
+    """Equal keys (within one scene) mean equal lowered circuits: ops, layout and objective."""
+    return (tuple((r.name, r.qubits) for r in oracle.layout.registers), oracle.objective,
+            tuple(_op_key(op) for op in oracle.ops))
+
+
+def _with_header(plain: str, header: str) -> str:
+    """emit_qasm's placement of the header comment, applied to text emitted with no header."""
+    comment = "".join(f"// {line}\n" if line else "//\n" for line in header.splitlines())
+    first, rest = plain.split("\n", 1)
+    return f"{first}\n{comment}{rest}"
+
+
+def _emit(job: _Job, oracle, header: str) -> tuple[str, dict]:
+    """(QASM text, file stats); oracles equal to an earlier one (another channel or pixel) reuse its
+    lowering, decomposition and text, and only get their own header."""
+    key = (id(job), circuit_key(oracle))
+    if key not in _BODIES:
+        emitted = for_profile(lower(oracle), job.profile)
+        plain = emit_qasm(emitted, header="", target=job.target, measure=oracle.objective)
+        stats = file_stats(emitted, oracle.layout.to_dict(),
+                           decomposed=emitted if job.profile == "portable" else None)
+        if id(job) not in _SPLICE_OK:  # checked once against the writer itself
+            full = emit_qasm(emitted, header=header, target=job.target, measure=oracle.objective)
+            _SPLICE_OK[id(job)] = _with_header(plain, header) == full
+        _BODIES[key] = (plain, stats, emitted if not _SPLICE_OK[id(job)] else None)
+    plain, stats, emitted = _BODIES[key]
+    if emitted is not None:
+        return emit_qasm(emitted, header=header, target=job.target, measure=oracle.objective), stats
+    return _with_header(plain, header), stats
+
+
+def _set_job(job: _Job) -> None:
+    global _JOB
+    _JOB = job
+
+
+def _compile_pixel(job: _Job, k: int) -> list[tuple[str, str, dict, dict]]:
+    """(file name, QASM text, file stats, manifest entry) of pixel k's channels, in channel order."""
+    model = job.model
+    pixel = model.pixels[k]
+    memo: dict = {}  # the channels share their walker ops, hence their reachability
+    out = []
+    for channel in range(len(CHANNELS)):
+        oracle = job.manager.run(assemble(model, pixel, channel, data=job.data,
+                                          coin_points=job.support.coin_points[k]), memo)
+        text, stats = _emit(job, oracle, file_header(model, oracle, pixel, channel, job.profile, job.target,
+                                                     job.scene_sha))
+        name = qasm_file_name(pixel, channel)
+        out.append((name, text, stats, file_entry(name, model, oracle, pixel, channel, sha256_text(text))))
+    return out
+
+
+def _pool_pixel(k: int):
+    return k, _compile_pixel(_JOB, k)
+
+
+def _pixel_results(job: _Job, workers: int, progress):
+    """Yield each pixel's results in pixel order, computed serially or by `workers` processes."""
+    n = len(job.model.pixels)
+    if workers <= 1 or n <= 1:
+        for k in range(n):
+            res = _compile_pixel(job, k)
+            if progress is not None:
+                progress.advance(len(res))
+            yield res
+        return
+    methods = multiprocessing.get_all_start_methods()
+    ctx = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
+    done: dict[int, list] = {}
+    nxt = 0
+    with ProcessPoolExecutor(max_workers=min(workers, n), mp_context=ctx, initializer=_set_job,
+                             initargs=(job,)) as pool:
+        futures = [pool.submit(_pool_pixel, k) for k in range(n)]
+        for fut in as_completed(futures):
+            k, res = fut.result()
+            done[k] = res
+            if progress is not None:
+                progress.advance(len(res))
+            while nxt in done:
+                yield done.pop(nxt)
+                nxt += 1
+
+
 def compile_scene(scene_path, out_dir=None, *, profile: str = "portable", target: str = "openqasm",
-                  passes=PASSES, progress=None) -> CompileResult:
+                  passes=PASSES, progress=None, workers: int = 1) -> CompileResult:
     """Compile every pixel and channel.  Nothing is written unless the whole compile succeeds."""
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise InputError(f"expected a whole number of worker processes >= 1, got {workers!r}", field="--workers")
     if profile not in PROFILES:
         raise InputError(f"unknown profile '{profile}'; expected one of {', '.join(PROFILES)}", field="--profile")
     if target not in TARGETS:
@@ -54,28 +176,23 @@ def compile_scene(scene_path, out_dir=None, *, profile: str = "portable", target
     start = time.perf_counter()
     scene = load_scene(scene_path)
     model = build_walk(scene)
-    check_walks(model)
+    support = check_walks(model)
     out_dir = out_dir or default_out_dir(scene.name)
     scene_sha = sha256_file(scene.source)
-    jobs = [(p, c) for p in model.pixels for c in range(len(CHANNELS))]
+    job = _Job(model, scene_circuit_data(model), support, manager, profile, target, scene_sha)
     if progress is not None:
-        progress.start(len(jobs))
+        progress.start(len(model.pixels) * len(CHANNELS))
     entries, per_file = [], {}
     with staged_directory(out_dir) as stage:
-        for pixel, channel in jobs:
-            oracle = manager.run(assemble(model, pixel, channel))
-            qc = lower(oracle)
-            emitted = for_profile(qc, profile)
-            text = emit_qasm(emitted, header=file_header(model, oracle, pixel, channel, profile, target,
-                                                     scene_sha),
-                             target=target, measure=oracle.objective)
-            name = qasm_file_name(pixel, channel)
-            write_text_atomic(os.path.join(stage, name), text)
-            per_file[name] = file_stats(emitted, oracle.layout.to_dict(),
-                                        decomposed=emitted if profile == "portable" else None)
-            entries.append(file_entry(name, model, oracle, pixel, channel, sha256_text(text)))
-            if progress is not None:
-                progress.advance()
+        try:
+            for results in _pixel_results(job, workers, progress):
+                for name, text, stats, entry in results:
+                    write_text_atomic(os.path.join(stage, name), text)
+                    per_file[name] = stats
+                    entries.append(entry)
+        finally:
+            _BODIES.clear()
+            _SPLICE_OK.clear()
         seconds = time.perf_counter() - start
         manifest = manifest_document(model, entries, profile=profile, target=target,
                                      scene_sha=scene_sha, passes=manager.names)

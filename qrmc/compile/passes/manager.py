@@ -56,10 +56,11 @@ class PassManager:
     def __init__(self, names=PASSES):
         self.names = check_pass_names(names)
 
-    def run(self, oracle: Oracle) -> Oracle:
+    def run(self, oracle: Oracle, memo: dict | None = None) -> Oracle:
+        """`memo`: a reachability memo (passes.reach) shared by the oracles of one scene or pixel."""
         for name in self.names:
             p = PASS_REGISTRY[name]
-            oracle = p.run(oracle, reachability(oracle)) if p.needs_reach else p.run(oracle)
+            oracle = p.run(oracle, reachability(oracle, memo)) if p.needs_reach else p.run(oracle)
         return oracle.with_facts(passes_run=oracle.facts.passes_run + self.names)
 
 

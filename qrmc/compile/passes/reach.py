@@ -3,6 +3,10 @@
 The support is propagated classically through R, C and S: a coin sends w to every w' with a nonzero
 matrix entry, a shift adds its offset.  It is a superset of the true support (interference may cancel
 more), which is all the specialising passes need.  Shifts that cross the grid edge are recorded.
+
+The support depends only on the walker ops (R, C, S), so a `memo` dict shared by oracles that differ
+elsewhere (the three channels of a pixel, or an oracle before and after a pass that only touched
+samples) computes it once.  Within one memo a coin index must name one matrix (true within a scene).
 """
 
 from __future__ import annotations
@@ -39,21 +43,53 @@ class Reach:
     leaks: tuple[tuple[int, int, int], ...]  # (op index, state, axis) of shifts leaving the grid
 
 
-def reachability(oracle: Oracle) -> Reach:
+def _walker_key(op, walker):
+    """What of `op` the support depends on; None for ops that leave it alone."""
+    if isinstance(op, PrepareBasis) and set(op.qubits) <= walker:
+        return ("B", op.qubits, op.value)
+    if isinstance(op, PrepareUniform) and set(op.qubits) <= walker:
+        return ("U", op.qubits, op.count)
+    if isinstance(op, Coin):
+        return ("C", op.dir_qubits, tuple((g.coin, g.cubes) for g in op.groups))
+    if isinstance(op, Shift):
+        return ("S", op.axes, op.dir_qubits, op.offsets)
+    return None
+
+
+def reachability(oracle: Oracle, memo: dict | None = None) -> Reach:
     walker = {q for name in WALKER if name in oracle.layout for q in oracle.layout[name].qubits}
+    keys = [_walker_key(op, walker) for op in oracle.ops]
+    moving = [i for i, k in enumerate(keys) if k is not None]
+    key = (frozenset(walker), tuple(keys[i] for i in moving))
+    if memo is not None and key in memo:
+        after, leaks = memo[key]
+    else:
+        after, leaks = _propagate([oracle.ops[i] for i in moving])
+        if memo is not None:
+            memo[key] = (after, leaks)
+    before, k = [], 0
+    for i, kk in enumerate(keys):  # support before op i = after the walker ops ahead of it
+        before.append(after[k])
+        if kk is not None:
+            k += 1
+    return Reach(tuple(before), after[-1], tuple((moving[j], s, a) for j, s, a in leaks))
+
+
+def _propagate(ops):
+    """Supports after 0, 1, ... len(ops) walker ops, and leaks as (walker-op index, state, axis)."""
     support = {0}
-    before, leaks = [], []
-    for i, op in enumerate(oracle.ops):
-        before.append(frozenset(support))
-        if isinstance(op, PrepareBasis) and set(op.qubits) <= walker:
+    after, leaks = [frozenset(support)], []
+    for j, op in enumerate(ops):
+        if isinstance(op, PrepareBasis):
             support = {_with_value(s, op.qubits, op.value) for s in support}
-        elif isinstance(op, PrepareUniform) and set(op.qubits) <= walker:
+        elif isinstance(op, PrepareUniform):
             support = {_with_value(s, op.qubits, v) for s in support for v in range(op.count)}
         elif isinstance(op, Coin):
             support = _coin(op, support)
-        elif isinstance(op, Shift):
-            support = _shift(op, support, i, leaks)
-    return Reach(tuple(before), frozenset(support), tuple(leaks))
+        else:
+            support = _shift(op, support, j, leaks)
+        after.append(frozenset(support))
+    return tuple(after), tuple(leaks)
 
 
 def _coin(op: Coin, support):

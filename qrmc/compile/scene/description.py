@@ -46,6 +46,7 @@ class Scene:
     normal_overrides: dict[tuple[int, ...], tuple[float, ...]]
     pixels: PixelSpec
     lines: dict[str, int] = field(default_factory=dict)  # field -> line, for errors found later
+    boxes: tuple = ()  # (field path, line, min, max) per box in file order, for errors about a voxel
 
     @property
     def dims(self) -> int:

@@ -36,7 +36,8 @@ def load_scene(path: str | os.PathLike) -> Scene:
     table = _directions(top["directions"], top.get("fraction_bits"), len(size), path)
     materials = _materials(top["materials"])
     index = {m.name: i for i, m in enumerate(materials)}
-    grid = _grid(top, size, materials, index)
+    boxes: list = []
+    grid = _grid(top, size, materials, index, boxes)
     used = set(np.unique(grid).tolist())
     for i, m in enumerate(materials):
         if i not in used:
@@ -45,7 +46,8 @@ def load_scene(path: str | os.PathLike) -> Scene:
     normals = _normals(top.get("normals"), size, grid, materials)
     pixels = _pixels(top.get("pixels"), size)
     return Scene(name=name, source=path, size=size, steps=steps, directions=table,
-                 materials=materials, grid=grid, normal_overrides=normals, pixels=pixels, lines=lines)
+                 materials=materials, grid=grid, normal_overrides=normals, pixels=pixels, lines=lines,
+                 boxes=tuple(boxes))
 
 
 def _size(node: Node) -> tuple[int, ...]:
@@ -151,7 +153,7 @@ def _material_ref(node: Node, index: dict[str, int]) -> int:
     return index[name]
 
 
-def _grid(top: dict[str, Node], size, materials, index) -> np.ndarray:
+def _grid(top: dict[str, Node], size, materials, index, boxes: list) -> np.ndarray:
     if "layers" not in top and "fill" not in top:
         raise top["materials"].error("the scene needs 'layers' or 'fill' to say which voxel holds what")
     if "layers" in top and "fill" in top:
@@ -203,6 +205,7 @@ def _grid(top: dict[str, Node], size, materials, index) -> np.ndarray:
         if any(a > b for a, b in zip(lo, hi)):
             raise bnode.error("expected min <= max on every axis")
         grid[tuple(slice(a, b + 1) for a, b in zip(lo, hi))] = _material_ref(box["material"], index)
+        boxes.append((bnode.path, bnode.line, tuple(lo), tuple(hi)))
     return grid
 
 
