@@ -63,9 +63,11 @@ def _print_stats(stats: dict, out) -> None:
               help="compact keeps ctrl @ modifiers; portable decomposes to U and cx.")
 @click.option("--target", type=click.Choice(["openqasm", "braket"]), default="openqasm", show_default=True,
               help="braket: Amazon Braket's built-in gate names, no stdgates include.")
+@click.option("--workers", type=int, default=1, show_default=True,
+              help="Processes compiling pixels in parallel (the files are the same for any number).")
 @click.option("--json", "as_json", is_flag=True, help="Print the statistics as JSON.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
-def compile_cmd(scene, out_dir, profile, target, as_json, quiet):
+def compile_cmd(scene, out_dir, profile, target, workers, as_json, quiet):
     """Compile SCENE (YAML) into one OpenQASM 3 oracle per pixel and channel.
 
     Writes DIR/px_<x>_<y>_<channel>.qasm, DIR/manifest.json and DIR/stats.json, all or nothing.
@@ -79,7 +81,7 @@ def compile_cmd(scene, out_dir, profile, target, as_json, quiet):
 
     bar = TqdmProgress("compiling", enabled=not quiet and not as_json)
     try:
-        result = compile_scene(scene, out_dir, profile=profile, target=target, progress=bar)
+        result = compile_scene(scene, out_dir, profile=profile, target=target, progress=bar, workers=workers)
     finally:
         bar.close()
     if as_json:
@@ -257,8 +259,10 @@ def reference_cmd(scene, method, samples, seed, out_path, as_json):
     from qrmc.report.render import save_npy
     from qrmc.compile.scene.loader import load_scene
     from qrmc.compile.walk.walk_model import build_walk
+    from qrmc.compile.validate import check_walks
 
     model = build_walk(load_scene(scene))
+    check_walks(model)  # the compiler's own check: the same InputError for a scene compile refuses
     kw = {"samples": samples, "seed": seed} if method == "montecarlo" else {}
     values, stderr = reference_lightmap(model, method, **kw)
     out_path = out_path or os.path.join("renders", model.scene.name, f"reference-{method}.npy")

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from qrmc.errors import InputError
+
 __all__ = ["PROBABILITY_FLOOR", "WalkLeftGridError", "transition_probabilities", "resolve_pixel",
            "initial_directions", "check_inside", "channel_index"]
 
@@ -19,8 +21,9 @@ __all__ = ["PROBABILITY_FLOOR", "WalkLeftGridError", "transition_probabilities",
 PROBABILITY_FLOOR = 1e-24
 
 
-class WalkLeftGridError(ValueError):
-    """A branch of the walk with non-zero probability shifted a walker outside the voxel grid."""
+class WalkLeftGridError(InputError, ValueError):
+    """A branch of the walk with non-zero probability shifted a walker outside the voxel grid: the scene
+    is bad input (exit 2), as `qrmc compile` says; still a ValueError for older callers."""
 
 
 def transition_probabilities(model) -> np.ndarray:
@@ -78,7 +81,7 @@ def check_inside(model, voxels: np.ndarray, step: int, origin_of) -> None:
         raise WalkLeftGridError(
             f"scene '{model.scene.name}': a walk from pixel {list(origin_of(row))} reaches voxel "
             f"{[int(v) for v in where]} outside the grid {list(model.scene.size)} at step {step}; "
-            "a valid scene keeps every walker inside (close the room with surfaces)")
+            "a valid scene keeps every walker inside (close the room with surfaces)", file=model.scene.source)
 
 
 def channel_index(channel) -> int:
