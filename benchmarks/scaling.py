@@ -4,8 +4,9 @@
     python benchmarks/scaling.py --vs-ref eca9277 --json docs/data/compile_vs_main.json
 
 Sweeps (generated scenes, written to a temporary folder): 2D closed rooms of side 8..256 with 6 pixels
-under a light along the top wall (steps 3, compass8); 3D boxes of side 4..16 (steps 2, cube26, 6 pixels);
-steps 1..8 in a 16x16 room; circle:N directions N = 8..64 in a 16x16 room.  Each point is one in-process
+under a light along the top wall (steps 3, compass8); 3D boxes of side 8..16 (steps 2, cube26, 6 pixels two voxels from every wall);
+steps 1..8 in a 16x16 room; circle:N directions N = 8..64 in a 16x16 room, pixels 3 voxels from
+every wall (circle:N walkers slide along walls, so nearer pixels could enter an interior voxel).  Each point is one in-process
 `compile_scene` (portable profile, serial).  Growth exponents: numpy.polyfit of log(time) and log(CX)
 on log(parameter).
 
@@ -48,13 +49,28 @@ def room_scene(n: int, *, steps: int = 3, directions: str = "compass8", name: st
 
 
 def box_scene(n: int, *, steps: int = 2) -> str:
-    """A closed n^3 box (fill wall, air inside), light over the whole ceiling, 6 pixels under it."""
-    cells = [[1 + (k * (n - 3)) // (PIXELS - 1), 1, 1 + (k * 7) % (n - 2)] for k in range(PIXELS)]
+    """A closed n^3 box (fill wall, air inside), light over the whole ceiling, 6 pixels two voxels
+    from every wall, so that no walker meets a wall before its last shift (steps 2)."""
+    cells = [[2 + (k * (n - 5)) // (PIXELS - 1), 2, 2 + (k * 3) % (n - 4)] for k in range(PIXELS)]
     return (f"name: box{n}\nsize: [{n}, {n}, {n}]\nsteps: {steps}\ndirections: cube26\n"
             "materials:\n  air: {type: air}\n  wall: {type: lambertian, reflectance: 0.5}\n"
             "  light: {type: lambertian, reflectance: 0.5, emission: 1.0}\n"
             f"fill: wall\nboxes:\n  - {{material: air, min: [1, 1, 1], max: [{n - 2}, {n - 2}, {n - 2}]}}\n"
             f"  - {{material: light, min: [1, 0, 1], max: [{n - 2}, 0, {n - 2}]}}\n"
+            f"pixels: {{cells: {cells}}}\n")
+
+
+def inner_room_scene(n: int, *, steps: int = 3, directions: str = "compass8", name: str | None = None) -> str:
+    """As room_scene with the 6 pixels `steps` voxels from every wall: walkers of any direction table
+    reach the walls (and the light above) only with their last shift."""
+    rows = ["#" * n if y in (0, n - 1) else "#" + "." * (n - 2) + "#" for y in range(n)]
+    rows[0] = "#" + "L" * (n - 2) + "#"
+    cells = [[steps + (k * (n - 1 - 2 * steps)) // (PIXELS - 1), steps] for k in range(PIXELS)]
+    body = "".join(f"    {r}\n" for r in rows)
+    return (f"name: {name or f'inner{n}'}\nsize: [{n}, {n}]\nsteps: {steps}\ndirections: {directions}\n"
+            "materials:\n  air: {type: air}\n  wall: {type: lambertian, reflectance: 0.5}\n"
+            "  light: {type: lambertian, reflectance: 0.5, emission: 1.0}\n"
+            "legend: {\".\": air, \"#\": wall, \"L\": light}\nlayers:\n  - |\n" + body +
             f"pixels: {{cells: {cells}}}\n")
 
 
@@ -86,11 +102,13 @@ def sweeps(args) -> dict:
         "grid3d": ("side", args.sides3d, lambda n: box_scene(n)),
         "steps": ("steps", args.steps, lambda s: room_scene(16, steps=s, name=f"steps{s}")),
         "directions": ("directions", args.directions,
-                       lambda d: room_scene(16, directions=f"circle:{d}", name=f"circle{d}")),
+                       lambda d: inner_room_scene(16, directions=f"circle:{d}", name=f"circle{d}")),
     }
     out = {}
     with tempfile.TemporaryDirectory() as tmp:
         for key, (param, values, make) in plan.items():
+            if args.only and key not in args.only:
+                continue
             rows = []
             for v in values:
                 row = {param: v, **measure(make(v), tmp, f"{key}_{v}")}
@@ -171,9 +189,10 @@ def versus(ref: str, timeout: float, ref_sides=(128,)) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--sides2d", type=int, nargs="+", default=[8, 16, 32, 64, 128, 256])
-    ap.add_argument("--sides3d", type=int, nargs="+", default=[4, 8, 16])
+    ap.add_argument("--sides3d", type=int, nargs="+", default=[8, 16])
     ap.add_argument("--steps", type=int, nargs="+", default=[1, 2, 3, 4, 6, 8])
     ap.add_argument("--directions", type=int, nargs="+", default=[8, 16, 32, 64])
+    ap.add_argument("--only", nargs="*", default=None, help="sweeps to run: grid2d grid3d steps directions")
     ap.add_argument("--vs-ref", default=None, metavar="GITREF", help="time GITREF's qrmc compile beside this one")
     ap.add_argument("--ref-timeout", type=float, default=900.0, help="seconds before a GITREF compile is cut off")
     ap.add_argument("--ref-sides", type=int, nargs="*", default=[128],

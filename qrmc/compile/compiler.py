@@ -13,10 +13,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 
-import numpy as np
-
-from qrmc.compile.circuit.ir import Coin, PrepareState
-from qrmc.compile.circuit.lower import lower
+from qrmc.compile.circuit.lower import lower, op_key
 from qrmc.compile.emission import file_entry, file_header, manifest_document
 from qrmc.compile.circuit.assemble import assemble, scene_circuit_data
 from qrmc.qasm import emit_qasm, for_profile
@@ -68,18 +65,13 @@ _BODIES: dict = {}  # circuit key -> (QASM text without header, file stats), per
 _SPLICE_OK: dict = {}  # id(job) -> whether _with_header reproduces emit_qasm's header placement
 
 
-def _op_key(op):
-    if isinstance(op, Coin):  # within a scene a coin index names one matrix
-        return ("C", op.step, op.dir_qubits, op.pos_qubits, tuple((g.coin, g.cubes) for g in op.groups))
-    if isinstance(op, PrepareState):
-        return ("P", op.qubits, np.asarray(op.amplitudes).tobytes())
-    return op
+_LOWERED: dict = {}  # lower()'s per-op cache, per process and job
 
 
 def circuit_key(oracle) -> tuple:
     """Equal keys (within one scene) mean equal lowered circuits: ops, layout and objective."""
     return (tuple((r.name, r.qubits) for r in oracle.layout.registers), oracle.objective,
-            tuple(_op_key(op) for op in oracle.ops))
+            tuple(op_key(op) for op in oracle.ops))
 
 
 def _with_header(plain: str, header: str) -> str:
@@ -94,7 +86,10 @@ def _emit(job: _Job, oracle, header: str) -> tuple[str, dict]:
     lowering, decomposition and text, and only get their own header."""
     key = (id(job), circuit_key(oracle))
     if key not in _BODIES:
-        emitted = for_profile(lower(oracle), job.profile)
+        if _LOWERED.get("job") != id(job):
+            _LOWERED.clear()
+            _LOWERED["job"] = id(job)
+        emitted = for_profile(lower(oracle, _LOWERED), job.profile)
         plain = emit_qasm(emitted, header="", target=job.target, measure=oracle.objective)
         stats = file_stats(emitted, oracle.layout.to_dict(),
                            decomposed=emitted if job.profile == "portable" else None)
@@ -193,6 +188,7 @@ def compile_scene(scene_path, out_dir=None, *, profile: str = "portable", target
         finally:
             _BODIES.clear()
             _SPLICE_OK.clear()
+            _LOWERED.clear()
         seconds = time.perf_counter() - start
         manifest = manifest_document(model, entries, profile=profile, target=target,
                                      scene_sha=scene_sha, passes=manager.names)

@@ -18,10 +18,11 @@ def file_stats(emitted: QuantumCircuit, registers: dict, *, decomposed: QuantumC
     """`decomposed` may be passed when the emitted circuit already is the {cx, u} decomposition."""
     dec = decomposed if decomposed is not None else decompose_cx_u(emitted)
     d = circuit_stats(dec)
+    e = d if dec is emitted else circuit_stats(emitted)  # depth is costly: once for one circuit
     return {
         "qubits": emitted.num_qubits,
         "registers": {name: len(qs) for name, qs in registers.items()},
-        "emitted": circuit_stats(emitted),
+        "emitted": e,
         "cx_u": {"depth": d["depth"], "size": d["size"], "cx": d["ops"].get("cx", 0),
                  "u": d["ops"].get("u", 0)},
     }

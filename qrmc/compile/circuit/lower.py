@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 from qiskit import QuantumCircuit
 
 from .scatter import lower_coin
@@ -11,7 +12,7 @@ from .pathsum import lower_path_term
 from .encode import lower_sample
 from .shift import lower_shift
 
-__all__ = ["lower", "lower_op"]
+__all__ = ["lower", "lower_op", "op_key"]
 
 _LOWER = {
     PrepareBasis: lower_prepare_basis,
@@ -28,8 +29,29 @@ def lower_op(qc: QuantumCircuit, op) -> None:
     _LOWER[type(op)](qc, op)
 
 
-def lower(oracle: Oracle) -> QuantumCircuit:
-    qc = QuantumCircuit(oracle.layout.num_qubits, name="oracle")
+def op_key(op):
+    """A hashable stand-in for `op`: equal keys lower to equal gates (within one scene, where a coin
+    index names one matrix)."""
+    if isinstance(op, Coin):
+        return ("C", op.dir_qubits, op.pos_qubits, tuple((g.coin, g.cubes) for g in op.groups))
+    if isinstance(op, PrepareState):
+        return ("P", op.qubits, np.asarray(op.amplitudes).tobytes())
+    return op
+
+
+def lower(oracle: Oracle, cache: dict | None = None) -> QuantumCircuit:
+    """`cache`: a dict shared by the oracles of one scene; an op met before is copied, not re-synthesised
+    (the same gates in the same order)."""
+    n = oracle.layout.num_qubits
+    qc = QuantumCircuit(n, name="oracle")
     for op in oracle.ops:
-        lower_op(qc, op)
+        if cache is None:
+            lower_op(qc, op)
+            continue
+        key = (n, op_key(op))
+        part = cache.get(key)
+        if part is None:
+            part = cache[key] = QuantumCircuit(n)
+            lower_op(part, op)
+        qc.compose(part, inplace=True)
     return qc
