@@ -156,7 +156,7 @@ def _cli_seconds(pythonpath: str, scene: str, out: str, extra=(), timeout: float
     return {"seconds": round(wall, 2), "total_cx": s["total_cx"], "largest_cx": s["largest"]["cx_u"]["cx"]}
 
 
-def versus(ref: str, timeout: float, ref_sides=(128,)) -> dict:
+def versus(ref: str, timeout: float, ref_sides=(128,), rooms=(128, 256)) -> dict:
     base = tempfile.mkdtemp(prefix="qrmc-ref-")
     subprocess.run(["git", "-C", ROOT, "worktree", "add", "--detach", "-f", base, ref], check=True,
                    capture_output=True)
@@ -164,7 +164,7 @@ def versus(ref: str, timeout: float, ref_sides=(128,)) -> dict:
     try:
         with tempfile.TemporaryDirectory() as tmp:
             cases = [("room2d", os.path.join(ROOT, "scenes", "room2d.yaml"), True)]
-            for n in (128, 256):
+            for n in rooms:
                 p = os.path.join(tmp, f"room{n}.yaml")
                 with open(p, "w") as fh:
                     fh.write(room_scene(n))
@@ -197,6 +197,8 @@ def main() -> None:
     ap.add_argument("--ref-timeout", type=float, default=900.0, help="seconds before a GITREF compile is cut off")
     ap.add_argument("--ref-sides", type=int, nargs="*", default=[128],
                     help="generated room sides (128, 256) that GITREF also compiles (it needs minutes)")
+    ap.add_argument("--rooms", type=int, nargs="*", default=[128, 256],
+                    help="generated 6-pixel room sides timed beside room2d")
     ap.add_argument("--json", default=None)
     ap.add_argument("--plot", default=None)
     args = ap.parse_args()
@@ -204,7 +206,7 @@ def main() -> None:
            "machine": f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}",
            "command": "python benchmarks/scaling.py " + " ".join(sys.argv[1:])}
     if args.vs_ref:
-        doc["versus"] = versus(args.vs_ref, args.ref_timeout, args.ref_sides)
+        doc["versus"] = versus(args.vs_ref, args.ref_timeout, args.ref_sides, args.rooms)
     else:
         doc["sweeps"] = sweeps(args)
         if args.plot:
