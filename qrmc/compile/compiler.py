@@ -49,7 +49,7 @@ def qasm_file_name(pixel, channel: int) -> str:
 
 @dataclass(frozen=True)
 class _Job:
-    """Everything a pixel's compile reads; built once, inherited by pool workers."""
+    """Everything a pixel's compile reads; built once, sent once to each pool worker."""
 
     model: WalkModel
     data: object
@@ -138,8 +138,10 @@ def _pixel_results(job: _Job, workers: int, progress):
                 progress.advance(len(res))
             yield res
         return
+    # not fork: a forked child can inherit a lock some thread held (seen under pytest); forkserver
+    # children start from a clean process and get the job pickled once
     methods = multiprocessing.get_all_start_methods()
-    ctx = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
+    ctx = multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
     done: dict[int, list] = {}
     nxt = 0
     with ProcessPoolExecutor(max_workers=min(workers, n), mp_context=ctx, initializer=_set_job,
