@@ -73,9 +73,11 @@ def _print_stats(stats: dict, out) -> None:
 @click.option("--walk", type=click.Choice(["coined", "history", "szegedy"]), default=None,
               help="Override the scene's walk: coined (thesis ch. 4, default), history (exact classical "
                    "value, any material), szegedy (thesis eqs. 6.6-6.8, compile-only).")
+@click.option("--workers", type=POSITIVE_INT, default=1, show_default=True,
+              help="Processes compiling pixels in parallel (the files are the same for any number).")
 @click.option("--json", "as_json", is_flag=True, help="Print the statistics as JSON.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
-def compile_cmd(scene, out_dir, profile, target, table_dirs, shift, walk, as_json, quiet):
+def compile_cmd(scene, out_dir, profile, target, table_dirs, shift, walk, workers, as_json, quiet):
     """Compile SCENE (YAML) into one OpenQASM 3 oracle per pixel and channel.
 
     Writes DIR/px_<x>_<y>_<channel>.qasm, DIR/manifest.json and DIR/stats.json, all or nothing.
@@ -92,7 +94,7 @@ def compile_cmd(scene, out_dir, profile, target, table_dirs, shift, walk, as_jso
     bar = TqdmProgress("compiling", enabled=not quiet and not as_json)
     try:
         result = compile_scene(scene, out_dir, profile=profile, target=target, progress=bar,
-                               table_dirs=table_dirs, shift=shift, walk=walk)
+                               table_dirs=table_dirs, shift=shift, walk=walk, workers=workers)
     finally:
         bar.close()
     if as_json:
@@ -314,8 +316,10 @@ def reference_cmd(scene, method, samples, bounces, lobe, seed, shift, out_path, 
     from qrmc.report.render import save_npy
     from qrmc.compile.scene.loader import load_scene, with_shift
     from qrmc.compile.walk.walk_model import build_walk
+    from qrmc.compile.validate import check_walks
 
     model = build_walk(with_shift(load_scene(scene), shift))
+    check_walks(model)  # the compiler's own check: the same InputError for a scene compile refuses
     kw = {"samples": samples, "seed": seed} if method != "exponential" else {}
     if method == "pathtrace":
         kw.update(bounces=bounces, lobe=lobe)

@@ -55,6 +55,7 @@ class Scene:
     lines: dict[str, int] = field(default_factory=dict)  # field -> line, for errors found later
     shift: str = "march"  # one of SHIFTS: a step moves one table displacement, or on to the next surface
     walk: str = "coined"  # one of WALKS: how the oracle encodes scattering (docs/circuits.md)
+    boxes: tuple = ()  # (field path, line, min, max) per box in file order, for errors about a voxel
 
     @property
     def dims(self) -> int:

@@ -56,7 +56,8 @@ def load_scene(path: str | os.PathLike, *, table_dirs=()) -> Scene:
                                 f"the budget is {MAX_QUBITS}")
     materials = _materials(top["materials"], table.count, path)
     index = {m.name: i for i, m in enumerate(materials)}
-    grid = _grid(top, size, materials, index)
+    boxes: list = []
+    grid = _grid(top, size, materials, index, boxes)
     used = set(np.unique(grid).tolist())
     for i, m in enumerate(materials):
         if i not in used:
@@ -74,7 +75,7 @@ def load_scene(path: str | os.PathLike, *, table_dirs=()) -> Scene:
         raise top["shift"].error(TRACE_WALK)
     return Scene(name=name, source=path, size=size, steps=steps, shift=shift, directions=table,
                  materials=materials, grid=grid, normal_overrides=normals, pixels=pixels, lines=lines,
-                 walk=walk)
+                 walk=walk, boxes=tuple(boxes))
 
 
 def walk_qubits(size, fraction_bits: int, directions: int, steps: int) -> int:
@@ -242,7 +243,7 @@ def _material_ref(node: Node, index: dict[str, int]) -> int:
     return index[name]
 
 
-def _grid(top: dict[str, Node], size, materials, index) -> np.ndarray:
+def _grid(top: dict[str, Node], size, materials, index, boxes: list) -> np.ndarray:
     if "layers" not in top and "fill" not in top:
         raise top["materials"].error("the scene needs 'layers' or 'fill' to say which voxel holds what")
     if "layers" in top and "fill" in top:
@@ -294,6 +295,7 @@ def _grid(top: dict[str, Node], size, materials, index) -> np.ndarray:
         if any(a > b for a, b in zip(lo, hi)):
             raise bnode.error("expected min <= max on every axis")
         grid[tuple(slice(a, b + 1) for a, b in zip(lo, hi))] = _material_ref(box["material"], index)
+        boxes.append((bnode.path, bnode.line, tuple(lo), tuple(hi)))
     return grid
 
 
