@@ -138,7 +138,8 @@ def stats_cmd(folder, as_json):
 @click.option("--mode", type=click.Choice(["exact", "circuit"]), default="exact", show_default=True,
               help="exact: one simulation of A, outcomes of Q^k A drawn from its exact distribution; "
                    "circuit: Q^k A run with shots in Aer, as hardware would.")
-@click.option("--estimator", type=click.Choice(["fae", "iqae", "mlae", "mc"]), default="iqae", show_default=True)
+@click.option("--estimator", type=click.Choice(["bae", "fae", "iqae", "mlae", "mc"]), default="iqae", show_default=True,
+              help="bae: Bayesian adaptive-k; fae, iqae, mlae; mc: classical Monte Carlo (docs/estimators.md).")
 @click.option("--epsilon", type=OPEN_UNIT, default=None, help="Target half-width of the confidence interval on a.")
 @click.option("--max-oracle-calls", type=POSITIVE_INT, default=None,
               help="Budget of oracle calls per pixel and channel.")
@@ -204,7 +205,8 @@ def run_cmd(folder, mode, estimator, epsilon, max_oracle_calls, confidence, seed
     doc = {"out_dir": summary.out_dir, "files": len(recs), "simulations": summary.simulations,
            "resumed": summary.skipped, "seconds": summary.seconds, "oracle_calls": calls,
            "rmse_vs_exact_a": (sum(e * e for e in errs) / len(errs)) ** 0.5 if errs else None,
-           "recomputed": summary.recomputed, "accepted_edits": list(summary.edited)}
+           "recomputed": summary.recomputed, "accepted_edits": list(summary.edited),
+           "notes": sum(1 for r in recs if r.get("notes"))}
     if as_json:
         click.echo(json.dumps(doc, indent=2))
         return
@@ -219,6 +221,9 @@ def run_cmd(folder, mode, estimator, epsilon, max_oracle_calls, confidence, seed
                f"{summary.skipped} resumed) in {summary.seconds:.1f} s, {calls} oracle calls")
     if errs:
         click.echo(f"  RMSE of the estimated amplitudes against the exact simulated ones: {doc['rmse_vs_exact_a']:.3g}")
+    noted = [r for r in recs if r.get("notes")]
+    if noted:  # the estimator widened its interval (few calls) or has something else to say
+        click.echo(f"  {len(noted)} estimate(s) carry a note in results.jsonl, e.g.: {noted[0]['notes'][0]}")
     click.echo(f"  results in {summary.out_dir}/ (results.jsonl, lightmap.npy, summary.json)")
 
 
@@ -342,7 +347,8 @@ def reference_cmd(scene, method, samples, bounces, lobe, seed, shift, out_path, 
 @click.option("-o", "--out", "out_dir", type=click.Path(file_okay=False), default=None,
               help="Output folder (default renders/<scene name>/).")
 @click.option("--mode", type=click.Choice(["exact", "circuit"]), default="exact", show_default=True)
-@click.option("--estimator", type=click.Choice(["fae", "iqae", "mlae", "mc"]), default="iqae", show_default=True)
+@click.option("--estimator", type=click.Choice(["bae", "fae", "iqae", "mlae", "mc"]), default="iqae", show_default=True,
+              help="bae: Bayesian adaptive-k; fae, iqae, mlae; mc: classical Monte Carlo (docs/estimators.md).")
 @click.option("--epsilon", type=OPEN_UNIT, default=0.005, show_default=True, help="Target CI half-width on a.")
 @click.option("--seed", type=NON_NEGATIVE_INT, default=0, show_default=True)
 @click.option("--workers", type=POSITIVE_INT, default=2, show_default=True)

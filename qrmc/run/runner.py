@@ -111,6 +111,7 @@ def _estimate_group(group, settings, oracle):
             "exact_a": exact_a, "exact_value": None if exact_a is None else scale * exact_a,
             "oracle_calls": est.oracle_calls, "wall_seconds": time.perf_counter() - t1 + setup / len(group),
             "mode": settings.mode, "estimator": settings.estimator, "records": [list(r) for r in est.records],
+            "notes": list(est.notes),
             "backend": backend,
         })
     return out

@@ -18,7 +18,7 @@ from .angles import amplitude_from_angle, angle_from_amplitude, branch_of, inver
 from .base import Budget, CircuitLog, Estimate, Estimator, Sampler
 from .intervals import clopper_pearson
 from .likelihood import maximize_likelihood
-from .posterior import GridPosterior
+from .posterior import SMALL_BUDGET, GridPosterior
 
 __all__ = ["find_next_k", "IterativeAE", "MAX_ROUNDS"]
 
@@ -101,7 +101,9 @@ class IterativeAE(Estimator):
             # k is kept.  An empty overlap means a failed interval: keep the newest.
             lo, hi = max(base_lo, new_lo), min(base_hi, new_hi)
             t_lo, t_hi = (lo, hi) if lo <= hi else (new_lo, new_hi)
-        if self.interval == "window":
+        if self.interval == "window" or log.oracle_calls < SMALL_BUDGET:
+            # few calls: the posterior of a handful of shots under-covers (0 ones in 32 shots at a = 1/16
+            # gave [0, 0.058]); the Clopper-Pearson window is sound at any budget
             low, high = amplitude_from_angle(t_lo), amplitude_from_angle(t_hi)
         else:
             low, high = self._posterior(log, t_lo, t_hi).hpd(budget.confidence)
@@ -117,7 +119,7 @@ class IterativeAE(Estimator):
         return GridPosterior.from_records(log.records, t_lo, t_hi)
 
     def _calibrated_reached(self, log, budget, t_lo, t_hi) -> bool:
-        if budget.epsilon is None or self.interval == "window" or not log.records:
+        if budget.epsilon is None or self.interval == "window" or log.oracle_calls < SMALL_BUDGET:
             return False
         low, high = self._posterior(log, t_lo, t_hi).hpd(budget.confidence)
         return budget.reached((high - low) / 2)
