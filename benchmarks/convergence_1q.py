@@ -28,8 +28,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from qrmc.estimators import Budget, ExactSampler, make_estimator  # noqa: E402
 
-NAMES = ["fae", "iqae", "mlae", "mc"]
-QUANTUM = {"fae", "iqae", "mlae"}
+NAMES = ["bae", "fae", "iqae", "mlae", "mc"]
+QUANTUM = {"bae", "fae", "iqae", "mlae"}
 
 
 def measure(estimator, make_sampler, a, budget, seeds):
@@ -93,7 +93,7 @@ def plot(results, a, path, title=None):
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(7, 5))
-    markers = {"fae": "o", "iqae": "s", "mlae": "^", "mc": "D"}
+    markers = {"bae": "*", "fae": "o", "iqae": "s", "mlae": "^", "mc": "D"}
     for name in NAMES:
         pts = results[name]["points"]
         n = [p["mean_calls"] for p in pts]

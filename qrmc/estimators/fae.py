@@ -173,6 +173,8 @@ class FasterAE(Estimator):
         low, high = amplitude_from_angle(ci_lo), amplitude_from_angle(ci_hi)
         if self.interval == "posterior":
             low, high = GridPosterior.from_records(log.records).hpd(confidence)
+        if log.oracle_calls < SMALL_BUDGET:  # what will be reported: epsilon must hold for it
+            low, high = small_budget_interval(log, confidence)
         return t_hat, low, high, (high - low) / 2
 
     @staticmethod

@@ -108,7 +108,9 @@ class MaximumLikelihoodAE(Estimator):
         # shots and at the edges, and it widens over every alias the data cannot exclude.
         t_hat, low, high = likelihood_region(log.records, 0.0, 1.0, z * z / 2)
         low, high = amplitude_from_angle(low), amplitude_from_angle(high)
+        confidence = 2 * float(norm.cdf(z)) - 1
         if self.interval == "posterior":
-            confidence = 2 * float(norm.cdf(z)) - 1
             low, high = GridPosterior.from_records(log.records).hpd(confidence)
+        if log.oracle_calls < SMALL_BUDGET:  # what will be reported: epsilon must hold for it
+            low, high = small_budget_interval(log, confidence)
         return (amplitude_from_angle(t_hat), low, high), (high - low) / 2
