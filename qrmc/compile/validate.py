@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 
-from qrmc.compile.circuit.ir import Shift
+from qrmc.compile.circuit.ir import Coin, Shift
 from qrmc.compile.circuit.assemble import AXES, assemble
 from qrmc.errors import InputError
 from qrmc.compile.passes.reach import reachability, value_of
@@ -31,7 +31,11 @@ def check_walks(model: WalkModel) -> None:
                 f"open boundary: a walker from pixel {list(pixel.cell)} at voxel {cell} moving {vec} "
                 f"leaves the grid at step {op.step}; close the boundary with surface voxels",
                 file=scene.source, field="layers", line=scene.lines.get("layers"))
-        for states in list(reach.before) + [reach.final]:
+        # a walker needs a normal only where a coin acts on it: before each coin (after R has prepared
+        # it; between R's X gates the position is half-set), not at the last position, which is only sampled
+        for op, states in zip(oracle.ops, reach.before):
+            if not isinstance(op, Coin):
+                continue
             for state in states:
                 cell = tuple(value_of(state, ax) >> f for ax in axes)
                 if scene.material_at(cell).is_surface and model.coin_of[cell] < 0:

@@ -63,7 +63,18 @@ def _all_cells(model: WalkModel):
     return list(itertools.product(*(range(s) for s in model.scene.size)))
 
 
+_GROUPS: dict = {}  # (id(model), vq, grouped) -> groups: one cube cover per scene, not per pixel
+
+
 def _coin_groups(model: WalkModel, vq, grouped: bool) -> tuple[CoinGroup, ...]:
+    key = (id(model), tuple(vq), grouped)
+    if key not in _GROUPS or _GROUPS[key][0] is not model:
+        _GROUPS.clear()
+        _GROUPS[key] = (model, _coin_groups_uncached(model, vq, grouped))
+    return _GROUPS[key][1]
+
+
+def _coin_groups_uncached(model: WalkModel, vq, grouped: bool) -> tuple[CoinGroup, ...]:
     cells = _all_cells(model)
     nbits = len(vq)
     dim = 1 << model.table.bits

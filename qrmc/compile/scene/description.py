@@ -30,8 +30,9 @@ class Material:
 class PixelSpec:
     """Which oracles to build: 'lightmap' (every cell) or an explicit list of cells."""
 
-    kind: str
+    kind: str  # "lightmap", "cells" or "camera"
     cells: tuple[tuple[int, ...], ...] = ()
+    camera: object = None  # a walk.camera.Camera for kind "camera"
 
 
 @dataclass(frozen=True)
@@ -46,6 +47,8 @@ class Scene:
     normal_overrides: dict[tuple[int, ...], tuple[float, ...]]
     pixels: PixelSpec
     lines: dict[str, int] = field(default_factory=dict)  # field -> line, for errors found later
+    evaluation: str | None = None  # camera pixels: "quantum", "emulated", or None (chosen by size)
+    paths: int | None = None  # emulated evaluation: sampled paths per hit
 
     @property
     def dims(self) -> int:

@@ -11,12 +11,16 @@ from qrmc.compile.walk.directions import (DirectionTable, DirectionTableError, b
 from qrmc.errors import InputError
 from .description import CHANNELS, MATERIAL_KINDS, Material, PixelSpec, Scene
 from .yamlnode import Node, load_yaml_file
+from .camera_spec import check_eye, parse_camera
+from .primitives import inward_normals, paint_spheres, parse_spheres, sphere_normals
 
-__all__ = ["load_scene", "MAX_STEPS"]
+__all__ = ["load_scene", "MAX_STEPS", "EVALUATIONS"]
 
 MAX_STEPS = 16
 TOP_KEYS = {"name", "size", "steps", "directions", "fraction_bits", "materials", "legend", "fill",
-            "layers", "boxes", "normals", "pixels"}
+            "layers", "boxes", "normals", "pixels", "spheres", "evaluation", "paths",
+            "boundary_normals"}
+EVALUATIONS = ("quantum", "emulated")
 MATERIAL_KEYS = {"type", "reflectance", "emission"}
 
 
@@ -37,15 +41,31 @@ def load_scene(path: str | os.PathLike) -> Scene:
     materials = _materials(top["materials"])
     index = {m.name: i for i, m in enumerate(materials)}
     grid = _grid(top, size, materials, index)
+    spheres = parse_spheres(top.get("spheres"), size, lambda n: _material_ref(n, index))
+    paint_spheres(grid, spheres)
     used = set(np.unique(grid).tolist())
     for i, m in enumerate(materials):
         if i not in used:
             raise top["materials"].mapping()[m.name].error(
                 f"material '{m.name}' is defined but no voxel uses it (a typo?)")
-    normals = _normals(top.get("normals"), size, grid, materials)
+    inward = {}
+    if "boundary_normals" in top:
+        mode = top["boundary_normals"].string()
+        if mode not in ("derived", "inward"):
+            raise top["boundary_normals"].error(f"expected 'derived' or 'inward', got {mode!r}")
+        inward = inward_normals(grid, materials, table) if mode == "inward" else {}
+    normals = {**inward, **sphere_normals(grid, spheres, materials, table),
+               **_normals(top.get("normals"), size, grid, materials)}
     pixels = _pixels(top.get("pixels"), size)
+    if pixels.camera is not None:
+        check_eye(top["pixels"].mapping()["camera"], pixels.camera, grid, materials)
+    evaluation = top["evaluation"].string() if "evaluation" in top else None
+    if evaluation is not None and evaluation not in EVALUATIONS:
+        raise top["evaluation"].error(f"expected one of {', '.join(EVALUATIONS)}, got {evaluation!r}")
+    paths = top["paths"].integer(minimum=1) if "paths" in top else None
     return Scene(name=name, source=path, size=size, steps=steps, directions=table,
-                 materials=materials, grid=grid, normal_overrides=normals, pixels=pixels, lines=lines)
+                 materials=materials, grid=grid, normal_overrides=normals, pixels=pixels, lines=lines,
+                 evaluation=evaluation, paths=paths)
 
 
 def _size(node: Node) -> tuple[int, ...]:
@@ -236,8 +256,9 @@ def _pixels(node: Node | None, size) -> PixelSpec:
         return PixelSpec("lightmap")
     spec = node.mapping({"cells", "camera"})
     if "camera" in spec:
-        raise spec["camera"].error("pinhole cameras (thesis §4.2) are reserved in the format but not "
-                                   "implemented yet; use 'lightmap' or 'cells'")
+        if "cells" in spec:
+            raise node.error("expected one of 'cells' or 'camera'")
+        return PixelSpec("camera", camera=parse_camera(spec["camera"], size))
     if "cells" not in spec:
         raise node.error("expected 'cells'")
     cells = tuple(_cell(c, size) for c in spec["cells"].items())

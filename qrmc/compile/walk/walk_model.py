@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .camera import camera_map
 from .materials import CoinError, lambertian_coin, specular_coin
 from qrmc.errors import InputError
 from qrmc.compile.scene.description import Scene
@@ -24,12 +25,13 @@ class Pixel:
     """One light-map cell: air cells gather from every direction, surfaces from their hemisphere."""
 
     cell: tuple[int, ...]
-    kind: str  # "air" or "surface"
+    kind: str  # "air", "surface", or "camera" (a surface entered along a camera ray's direction)
     direction: int | None  # the initial direction of a surface pixel (into the surface)
 
     @property
     def label(self) -> str:
-        return "_".join(str(c) for c in self.cell)
+        base = "_".join(str(c) for c in self.cell)
+        return f"{base}_d{self.direction}" if self.kind == "camera" else base
 
 
 @dataclass(frozen=True)
@@ -43,6 +45,7 @@ class WalkModel:
     emission_scale: float
     pixels: tuple[Pixel, ...]
     skipped: tuple  # (cell, reason) for light-map cells with no oracle
+    camera: object = None  # walk.camera.CameraMap for camera scenes; pixels are then its walks
 
     @property
     def table(self):
@@ -113,6 +116,11 @@ def build_walk(scene: Scene) -> WalkModel:
         coin_of[cell] = coin_index[key]
     scale = max(1.0, float(le.max()))
     le = le / scale
+    if scene.pixels.kind == "camera":  # the walks the camera's first hits start (walk/camera.py)
+        cmap = camera_map(scene, scene.pixels.camera, normals)
+        pixels = tuple(Pixel(h.cell, "camera", h.direction) for h in cmap.hits if h.direction is not None)
+        return WalkModel(scene=scene, normals=normals, coins=tuple(coins), coin_of=coin_of, le=le, lr=lr,
+                         emission_scale=scale, pixels=pixels, skipped=(), camera=cmap)
     cells = (scene.pixels.cells if scene.pixels.kind == "cells"
              else tuple(itertools.product(*(range(s) for s in scene.size))))
     pixels, skipped = [], []
