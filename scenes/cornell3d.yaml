@@ -4,7 +4,7 @@
 # behind the front wall, looking at the back wall.
 name: cornell3d
 size: [8, 8, 8]
-steps: 2
+steps: 4
 directions: cube26
 boundary_normals: inward   # edge and corner voxels of the box face into it (docs/scene-format.md)
 materials:
@@ -18,7 +18,7 @@ boxes:
   - {material: air,   min: [1, 1, 1], max: [6, 6, 6]}
   - {material: red,   min: [0, 1, 1], max: [0, 6, 6]}
   - {material: green, min: [7, 1, 1], max: [7, 6, 6]}
-  - {material: light, min: [3, 0, 3], max: [4, 0, 4]}
+  - {material: light, min: [2, 0, 3], max: [5, 0, 4]}
   - {material: white, min: [4, 4, 4], max: [5, 6, 5]}   # tall block, back right
   - {material: white, min: [2, 5, 2], max: [3, 6, 3]}   # short block, front left
 pixels:

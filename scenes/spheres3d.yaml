@@ -3,7 +3,7 @@
 # ceiling).  The camera stands inside the closed box, just behind the front wall.
 name: spheres3d
 size: [8, 8, 8]
-steps: 2
+steps: 4
 directions: cube26
 boundary_normals: inward   # edge and corner voxels of the box face into it (docs/scene-format.md)
 materials:
@@ -15,7 +15,7 @@ materials:
 fill: white
 boxes:
   - {material: air,   min: [1, 1, 1], max: [6, 6, 6]}
-  - {material: light, min: [3, 0, 3], max: [4, 0, 4]}
+  - {material: light, min: [2, 0, 3], max: [5, 0, 4]}
 spheres:
   - {material: blue,   center: [2.6, 5.6, 4.4], radius: 1.45}
   - {material: mirror, center: [5.4, 5.6, 4.4], radius: 1.45}

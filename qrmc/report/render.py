@@ -48,10 +48,17 @@ def error_table(estimate: np.ndarray, reference: np.ndarray) -> dict:
 
 
 def render_scene(scene_path, out_dir=None, *, settings: RunSettings = RunSettings(), workers: int = 2,
-                 fresh: bool = False, compile_progress=None, run_progress=None) -> RenderResult:
+                 fresh: bool = False, compile_progress=None, run_progress=None, evaluation=None,
+                 paths=None) -> RenderResult:
     t0 = time.perf_counter()
     scene = load_scene(scene_path)
     out_dir = os.fspath(out_dir or os.path.join("renders", scene.name))
+    if scene.pixels.kind == "camera":  # camera_render.py
+        from .camera_render import render_camera
+        os.makedirs(out_dir, exist_ok=True)
+        return RenderResult(out_dir, render_camera(
+            scene, build_walk(scene), out_dir, settings=settings, workers=workers, fresh=fresh,
+            evaluation=evaluation, paths=paths, compile_progress=compile_progress, run_progress=run_progress))
     qasm_dir = os.path.join(out_dir, "qasm")
     compiled = compile_scene(scene_path, qasm_dir, profile="compact", progress=compile_progress)
     run = run_folder(qasm_dir, settings, os.path.join(out_dir, "run"), workers=workers, fresh=fresh,

@@ -25,6 +25,7 @@ class OracleEntry:
     value_scale: float
     target: str
     key: str  # hash of the file without comment lines: equal keys, equal oracles
+    value_offset: float = 0.0  # camera hits: value = value_offset + value_scale * Pr (Le(x0), classical)
 
 
 def content_key(text: str) -> str:
@@ -46,7 +47,8 @@ def read_oracles(folder) -> tuple[dict, list[OracleEntry]]:
         except (OSError, UnicodeDecodeError) as exc:
             raise InputError(f"cannot read QASM file: {exc}", file=path) from None
         entries.append(OracleEntry(i, e["file"], path, tuple(e["pixel"]), e["channel"], e["objective"],
-                                   e["num_qubits"], float(e["value_scale"]), target, content_key(text)))
+                                   e["num_qubits"], float(e["value_scale"]), target, content_key(text),
+                                   float(e.get("value_offset", 0.0))))
     return manifest, entries
 
 

@@ -13,6 +13,7 @@ from qrmc.errors import InputError
 from .estimators import Budget, make_estimator
 from qrmc.files.atomic import write_json_atomic
 from .oracle_files import OracleEntry, load_oracle, read_oracles
+from .camera_image import camera_image
 from .results import ResultLog, assemble_lightmap
 from .samplers import MODES, CircuitSampler, ExactSampler, GroverCircuits
 
@@ -87,12 +88,12 @@ def estimate_group(group: list[OracleEntry], settings: RunSettings) -> list[dict
         else:
             sampler = CircuitSampler(circuits, stream)
         est = make_estimator(settings.estimator).estimate(sampler, budget)
-        scale = entry.value_scale
+        scale, off = entry.value_scale, entry.value_offset
         out.append({
             "file": entry.file, "pixel": list(entry.pixel), "channel": entry.channel,
             "estimate": est.value, "ci": [est.ci_low, est.ci_high],
-            "value": scale * est.value, "value_ci": [scale * est.ci_low, scale * est.ci_high],
-            "exact_a": exact_a, "exact_value": None if exact_a is None else scale * exact_a,
+            "value": off + scale * est.value, "value_ci": [off + scale * est.ci_low, off + scale * est.ci_high],
+            "exact_a": exact_a, "exact_value": None if exact_a is None else off + scale * exact_a,
             "oracle_calls": est.oracle_calls, "wall_seconds": time.perf_counter() - t1 + setup / len(group),
             "mode": settings.mode, "estimator": settings.estimator, "records": [list(r) for r in est.records],
         })
@@ -143,9 +144,16 @@ def run_folder(folder, settings: RunSettings, out_dir=None, *, workers: int = 1,
                 raise
     records = [log.done[e.file] for e in entries if e.file in log.done]
     size = manifest["scene"]["size"]
-    _save_npy(os.path.join(out_dir, "lightmap.npy"), assemble_lightmap(size, records, "value"))
-    if settings.noise is None:
-        _save_npy(os.path.join(out_dir, "lightmap_exact.npy"), assemble_lightmap(size, records, "exact_value"))
+    if "camera" in manifest:  # camera_image.py: hits -> image
+        _save_npy(os.path.join(out_dir, "image.npy"), camera_image(manifest["camera"], records, "value"))
+        if settings.noise is None:
+            _save_npy(os.path.join(out_dir, "image_exact.npy"),
+                      camera_image(manifest["camera"], records, "exact_value"))
+    else:
+        _save_npy(os.path.join(out_dir, "lightmap.npy"), assemble_lightmap(size, records, "value"))
+        if settings.noise is None:
+            _save_npy(os.path.join(out_dir, "lightmap_exact.npy"),
+                      assemble_lightmap(size, records, "exact_value"))
     seconds = time.perf_counter() - start
     write_json_atomic(os.path.join(out_dir, "summary.json"), {
         "files": len(records), "simulations": len(jobs), "resumed": len(entries) - len(todo),
