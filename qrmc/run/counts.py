@@ -83,8 +83,8 @@ def estimate_folder(folder, counts_path, out_dir=None, confidence: float = 0.95)
         e = by_file[name]
         a, low, high, calls = estimate_from_records(recs, confidence)
         records.append({"file": name, "pixel": list(e.pixel), "channel": e.channel, "estimate": a,
-                        "ci": [low, high], "value": e.value_scale * a,
-                        "value_ci": [e.value_scale * low, e.value_scale * high], "oracle_calls": calls,
+                        "ci": [low, high], "value": e.value_offset + e.value_scale * a,
+                        "value_ci": [e.value_offset + e.value_scale * low, e.value_offset + e.value_scale * high], "oracle_calls": calls,
                         "records": [list(r) for r in recs], "estimator": "mle-counts"})
     out_dir = os.fspath(out_dir or os.path.join(os.fspath(folder), "estimate"))
     os.makedirs(out_dir, exist_ok=True)
