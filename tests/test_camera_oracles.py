@@ -148,3 +148,20 @@ def test_run_composes_the_camera_image_from_the_manifest(tmp_path, evaluation):
                                       for j, c in enumerate("rgb")])
                 vals.append(v)
             assert np.allclose(img[row, col], np.mean(vals, axis=0), atol=1e-9)
+
+
+def test_evaluation_default_is_chosen_by_size_and_overridable(small):
+    from qrmc.compile.camera_output import CameraPlan
+    from qrmc.errors import InputError
+    plan = CameraPlan(small, None)
+    assert plan.evaluation == "quantum" and "16 qubits, at most 20" in plan.note
+    plan = CameraPlan(small, None, "emulated", 8)
+    assert plan.evaluation == "emulated" and plan.paths == 8 and plan.oracle_qubits() == 3 + 3 + 1 + 1
+    with pytest.raises(InputError, match="--paths"):
+        CameraPlan(small, None, "emulated", 0)
+    jobs = plan.jobs()
+    assert jobs and all(small.lr[p.cell + (c,)] > 0 for p, c in jobs)
+    for p, c in jobs:  # value terms: Le(x0) classical, Lr(x0) * s * k on the oracle
+        off, scale = plan.value_terms(p, c)
+        assert off == pytest.approx(small.le[p.cell + (c,)] * small.emission_scale)
+        assert scale == pytest.approx(small.lr[p.cell + (c,)] * 2 * small.emission_scale)
