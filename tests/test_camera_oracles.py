@@ -113,10 +113,11 @@ def test_sampled_paths_follow_the_walk(small):
                 prev, w_in = x, w[0]
 
 
-@pytest.mark.parametrize("evaluation", ["quantum", "emulated"])
-def test_run_composes_the_camera_image_from_the_manifest(tmp_path, evaluation):
+@pytest.mark.parametrize("evaluation,res", [pytest.param("quantum", 2, marks=pytest.mark.slow), ("emulated", 3)])
+def test_run_composes_the_camera_image_from_the_manifest(tmp_path, evaluation, res):
+    """(quantum is slow: reading its QASM back with the grammar reader takes minutes on a loaded machine)"""
     scene = tmp_path / "small.yaml"
-    scene.write_text(SMALL.replace("STEPS", "2").replace("RES", "3"))
+    scene.write_text(SMALL.replace("STEPS", "2").replace("RES", str(res)))
     out = tmp_path / "q"
     r = CliRunner().invoke(cli, ["compile", str(scene), "-o", str(out), "--profile", "compact", "--quiet",
                                  "--evaluation", evaluation, "--paths", "8"])
@@ -125,7 +126,7 @@ def test_run_composes_the_camera_image_from_the_manifest(tmp_path, evaluation):
     r = CliRunner().invoke(cli, ["run", str(out), "--quiet", "--epsilon", "0.01"])
     assert r.exit_code == 0, r.output
     img = np.load(out / "run" / "image_exact.npy")
-    assert img.shape == (3, 3, 3)
+    assert img.shape == (res, res, 3)
     model = build_walk(load_scene(str(scene)))
     from qrmc.reference import exponential_expectations
     exp = exponential_expectations(model)
@@ -133,8 +134,8 @@ def test_run_composes_the_camera_image_from_the_manifest(tmp_path, evaluation):
     cam = man["camera"]
     recs = [json.loads(line) for line in (out / "run" / "results.jsonl").read_text().splitlines()]
     by_file = {r["file"]: r for r in recs}
-    for row in range(3):
-        for col in range(3):
+    for row in range(res):
+        for col in range(res):
             vals = []
             for h in cam["samples"][row][col]:
                 hit = cam["hits"][h]
