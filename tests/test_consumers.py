@@ -30,11 +30,11 @@ def model(scene):
 @functools.lru_cache(maxsize=None)
 def oracle_circuit(scene, index, channel):
     """The compiler's own circuit for one pixel (same passes and lowering as qrmc compile)."""
-    from qrmc.compile.circuit.assemble import assemble
     from qrmc.compile.circuit.lower import lower
+    from qrmc.compile.circuit.walks import assemble_walk
     from qrmc.compile.passes import PASSES, PassManager
     m = model(scene)
-    oracle = PassManager(PASSES).run(assemble(m, m.pixels[index], channel))
+    oracle = PassManager(PASSES).run(assemble_walk(m, m.pixels[index], channel))
     return lower(oracle), oracle.objective
 
 
@@ -49,6 +49,7 @@ def reference(qc, objective):
     return float(probs[(idx >> objective) & 1 == 1].sum())
 
 
+HEAVY_SCENES = {"room2d"}
 SLOW_READERS = {"pyqasm", "cirq"}  # pure-Python unrollers: a minute on a large oracle
 
 
@@ -80,7 +81,8 @@ def cases(slow):
     for (profile, target), consumers in PROFILE_FAMILY.items():
         for consumer in consumers:
             for scene in SCENE_NAMES:
-                marks = [pytest.mark.slow] if slow else []
+                # the default suite reads the small scenes' files; room2d's (17 qubits, 681 CX) under -m slow
+                marks = [pytest.mark.slow] if slow or scene in HEAVY_SCENES else []
                 out.append(pytest.param(profile, target, consumer, scene, slow, marks=marks,
                                         id=f"{profile}-{target}-{consumer}-{scene}{'-all' if slow else ''}"))
     return out

@@ -112,4 +112,22 @@ def parse_oracles(groups: list, *, workers: int = 1, load=None) -> list:
     from concurrent.futures import ProcessPoolExecutor
 
     with ProcessPoolExecutor(max_workers=min(workers, len(firsts))) as pool:
-        return list(pool.map(load, firsts))
+        results = list(pool.map(_load_or_error, [load] * len(firsts), firsts))
+    for res in results:
+        if isinstance(res, _Failed):
+            raise InputError(res.message, file=res.file, field=res.field, line=res.line)
+    return results
+
+
+class _Failed:
+    """An InputError's parts: the exception itself may hold objects that cannot cross processes."""
+
+    def __init__(self, exc: InputError):
+        self.message, self.file, self.field, self.line = exc.message, exc.file, exc.field, exc.line
+
+
+def _load_or_error(load, entry):
+    try:
+        return load(entry)
+    except InputError as exc:
+        return _Failed(exc)
