@@ -157,11 +157,18 @@ def _run_qiskit_qasm2(text, objective, target):
                       objective)
 
 
+PYTKET_DENSE_QUBITS = 8  # pytket's own get_statevector refuses 12-qubit circuits here (it builds them densely)
+
+
 def _run_pytket(text, objective, target):
-    from pytket.qasm import circuit_from_qasm_str
+    from pytket.qasm import circuit_from_qasm_str, circuit_to_qasm_str
     circ = circuit_from_qasm_str(strip_measure(text))
-    state = circ.get_statevector()  # ILO-BE: q[0] is the top bit
-    return _p1_big_endian(np.abs(state) ** 2, objective, circ.n_qubits)
+    if circ.n_qubits <= PYTKET_DENSE_QUBITS:
+        state = circ.get_statevector()  # ILO-BE: q[0] is the top bit
+        return _p1_big_endian(np.abs(state) ** 2, objective, circ.n_qubits)
+    # larger files: tket's own circuit, written back out by tket, simulated by Aer (what tket read is
+    # what it writes: a misread gate or angle would show here)
+    return _run_qiskit_qasm2(circuit_to_qasm_str(circ), objective, target)
 
 
 _RUN = {"qiskit-qasm3-import": _run_qiskit_py, "qiskit-rust": _run_qiskit_rust, "aer": _run_aer,
