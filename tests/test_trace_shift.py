@@ -15,7 +15,7 @@ from qrmc.cli import cli
 from qrmc.compile.circuit.assemble import assemble
 from qrmc.compile.circuit.ir import TraceShift
 from qrmc.compile.circuit.lower import lower
-from qrmc.compile.circuit.trace_shift import _synthesize, lower_trace_shift
+from qrmc.compile.circuit.trace_shift import _synthesize, lower_trace_shift, position_value
 from qrmc.compile.passes import optimize
 from qrmc.compile.passes.reach import _trace
 from qrmc.compile.scene.loader import load_scene
@@ -140,28 +140,96 @@ def test_trace_passes_surfaces_met_from_behind_as_the_written_out_rule_says():
     assert behind  # some walkers pass a surface voxel they meet from behind
 
 
-def test_fine_table_on_tiny2d_refused_before_the_leak_rule_now_validates(monkeypatch):
-    from qrmc.compile.validate import check_walks
-    from qrmc.compile.walk import shifts
-    from qrmc.errors import InputError
+def test_fine_table_on_tiny2d_leaks_through_walls_only_without_the_leak_rule(monkeypatch):
+    from qrmc.compile.walk import shifts, trace_walk as tw
 
-    check_walks(fine_tiny2d())
-    monkeypatch.setattr(shifts, "trace_stops",  # the old rule: stop in any surface voxel
-                        lambda model: np.repeat(shifts.surface_mask(model)[..., None], model.table.count, -1))
-    with pytest.raises(InputError, match="leaves the grid"):
-        check_walks(fine_tiny2d())
+    def wall_leaks():
+        m = fine_tiny2d()
+        return sum(fate == "wall" for px in m.pixels for st in tw.trace_walk(m, px) for fate in st.absorbed.values())
+
+    assert wall_leaks() == 0
+    old = lambda model: np.repeat(shifts.surface_mask(model)[..., None], model.table.count, -1)  # noqa: E731
+    monkeypatch.setattr(shifts, "trace_stops", old)  # the old rule: stop in any surface voxel
+    monkeypatch.setattr(tw, "trace_stops", old)
+    assert wall_leaks() > 0
 
 
-def test_a_trace_that_is_not_a_permutation_is_refused_naming_the_field(tmp_path):
-    # tiny2d with circle:24: two walkers behind one back-facing stretch land on one state (shifts.py)
-    text = open(scene_path("tiny2d")).read().replace("directions: compass8", "directions: circle:24")
-    path = tmp_path / "fine.yaml"
-    path.write_text(text.replace("steps: 2", "steps: 2\nshift: trace"))
-    res = CliRunner().invoke(cli, ["compile", str(path), "-o", str(tmp_path / "o"), "--quiet"])
-    assert res.exit_code == 2 and "shift" in res.output and "not a permutation" in res.output
-    assert not (tmp_path / "o").exists()
-    values = exponential_lightmap(fine_tiny2d())  # the classical references still take it
-    assert np.isfinite(values).any()
+def sample_marginals(psi, layout, names):
+    """Distribution over the named one-qubit registers and `step` (the path block's inputs) and `out`."""
+    qubits = [q for n in names if n in layout for q in layout[n].qubits]
+    idx = np.arange(len(psi))
+    key = sum(((idx >> q) & 1) << b for b, q in enumerate(qubits))
+    return np.bincount(key, weights=np.abs(psi) ** 2, minlength=1 << len(qubits))
+
+
+@pytest.mark.parametrize("table, most", [("circle:16", 3), pytest.param("circle:24", 4, marks=pytest.mark.slow)])
+def test_absorbed_walkers_match_the_independent_numpy_model(table, most):
+    # circle:24: walkers collide (main refused it, "not a permutation"); circle:16: corner walkers leave
+    # through the wall (main refused it, "leaves the grid")
+    from qrmc.compile.walk.trace_walk import trace_walk
+    from support.walk_numpy import trace_fates
+
+    m = fine_tiny2d(table=table)
+    fates, checked = set(), 0
+    for k, pixel in enumerate(m.pixels):
+        ours = {(i, src): fate for i, st in enumerate(trace_walk(m, pixel)) for src, fate in st.absorbed.items()}
+        theirs = {(i, src): fate for i, step in enumerate(trace_fates(m, pixel))
+                  for src, (_, fate) in step.items() if fate != "live"}
+        assert ours == theirs, pixel.cell
+        fates |= set(ours.values())
+        if not ours or checked == most:  # the oracles of pixels that absorb walkers (18 qubits: slow)
+            continue
+        checked += 1
+        ch = k % 3
+        o = assemble(m, pixel, ch)
+        ref = reference_state(m, pixel, ch, o.layout)  # absorbed walkers on a flag qubit of its own
+        names = [f"le{i}" for i in range(1, m.steps + 1)] + ["step", "out"]
+        got = statevector(lower(o))
+        assert np.max(np.abs(sample_marginals(got, o.layout, names) - sample_marginals(ref, o.layout, names))) < EXACT
+        opt = optimize(o)
+        p = probability_one(statevector(lower(opt)), opt.objective) if opt.ops else 0.0
+        assert abs(p - probability_one(ref, o.objective)) < EXACT, pixel.cell
+        assert abs(p - exponential_probability(m, pixel, ch)) < EXACT, pixel.cell
+    assert fates == ({"collision"} if table == "circle:24" else {"collision", "wall"})
+
+
+def test_absorbed_walkers_are_parked_for_good_and_the_shift_stays_a_permutation():
+    from qrmc.compile.circuit.trace_shift import trace_shift_ops
+    from qrmc.compile.walk.trace_walk import trace_walk
+
+    m = fine_tiny2d(table="circle:24")
+    layout = assemble(m, m.pixels[0], 0).layout
+    parked_any = False
+    for pixel in m.pixels:
+        steps = trace_walk(m, pixel)
+        ops = trace_shift_ops(m, pixel, layout)
+        parked = set()
+        for st, op in zip(steps, ops):
+            assert len(set(st.moves.values())) == len(st.moves)  # injective
+            assert parked <= st.support and not parked & set(st.moves)  # parked walkers stay put
+            new = {st.moves[s] for s in st.absorbed}
+            for p, _ in new:
+                cell = m.voxel(p)
+                assert m.coin_of[cell] < 0 and not m.scene.material_at(cell).is_surface and not m.le[cell].any()
+            assert not new & {st.moves[s] for s in st.moves if s not in st.absorbed}
+            for p, w in parked:  # the compiled gates leave every parked state where it is
+                index = position_value(p, [len(layout[a].qubits) for a in "xy"])
+                index |= w << sum(len(layout[a].qubits) for a in "xy")
+                assert _trace(op, index) == index
+            parked |= new
+            parked_any |= bool(new)
+    assert parked_any
+
+
+@pytest.mark.slow
+def test_fine_tables_compile_with_trace(tmp_path):
+    text = open(scene_path("tiny2d")).read().replace("steps: 2", "steps: 2\nshift: trace")
+    for table in ("circle:24", "circle:16"):
+        path = tmp_path / f"fine{table[-2:]}.yaml"
+        path.write_text(text.replace("directions: compass8", f"directions: {table}"))
+        res = CliRunner().invoke(cli, ["compile", str(path), "-o", str(tmp_path / table[-2:]), "--quiet"])
+        assert res.exit_code == 0, res.output
+        assert (tmp_path / table[-2:] / "manifest.json").exists()
 
 
 @pytest.mark.parametrize("name", ["tiny2d", pytest.param("mirror2d", marks=pytest.mark.slow),
@@ -192,42 +260,52 @@ def test_trace_with_the_szegedy_walk_is_refused(scene_file, tmp_path):
     assert not (tmp_path / "o").exists()
 
 
-def test_absorbed_leaks_equal_a_brute_force_enumeration_of_the_traced_walk():
-    """exponential(leaks="absorb") on tiny2d with circle:16 (refused otherwise: corner walkers leave the
-    grid), against every branch listed one by one with the written-out trace step."""
+@pytest.mark.parametrize("table", ["circle:16", "circle:24"])
+def test_absorbed_walkers_in_the_reference_equal_a_brute_force_enumeration(table):
+    """exponential on tiny2d with circle:16 (corner walkers leave through the wall) and circle:24 (walkers
+    collide), against every branch listed one by one with the written-out trace step and absorbing rule."""
     import itertools
 
     from qrmc.reference.exponential import exponential_expectations
-    from support.walk_numpy import trace_target
+    from support.walk_numpy import trace_fates
 
-    m = fine_tiny2d(table="circle:16")
-    with pytest.raises(ValueError):
-        exponential_expectations(m)
-    got = exponential_expectations(m, leaks="absorb")
-    d, f, size = m.table.count, m.table.fraction_bits, m.scene.size
+    m = fine_tiny2d(table=table)
+    got = exponential_expectations(m)
+    d, f = m.table.count, m.table.fraction_bits
     probs = [np.asarray(p) for p in m.transitions]
     for k, pixel in enumerate(m.pixels[::3]):
+        fates = trace_fates(m, pixel)
         starts = [(w, 1 / d) for w in range(d)] if pixel.kind == "air" else [(pixel.direction, 1.0)]
         total = np.zeros(3)
         for w0, q in starts:
             for choice in itertools.product(range(d), repeat=m.steps):
-                prob, pos, w, through, value = q, list(m.start_position(pixel.cell)), w0, np.ones(3), np.zeros(3)
+                prob, pos, w, through, value = q, tuple(m.start_position(pixel.cell)), w0, np.ones(3), np.zeros(3)
                 for i, w_new in enumerate(choice, start=1):
                     c = m.coin_of[tuple(p >> f for p in pos)]
                     prob *= probs[c][w_new, w] if c >= 0 else float(w_new == w)
                     if prob == 0:
                         break
-                    pos = trace_target(m, pos, w_new)
-                    vox = tuple(p >> f for p in pos)
-                    if not all(0 <= v < n for v, n in zip(vox, size)) or (
-                            m.scene.material_at(vox).is_surface and vox not in m.normals):
+                    pos, fate = fates[i - 1][(pos, w_new)]
+                    if fate != "live":
                         prob *= not any(choice[i:])  # absorbed: counted once, on its branch of later 0s
                         break
+                    vox = tuple(p >> f for p in pos)
                     value = value + through * m.le[vox]
                     through = through * m.lr[vox]
                     w = w_new
                 total += prob * value
         assert np.allclose(got[3 * k], total, atol=1e-12), pixel.cell
+
+
+def test_montecarlo_absorbs_as_the_exponential_reference():
+    from qrmc.reference.sampled_walks import montecarlo_lightmap
+
+    m = fine_tiny2d(table="circle:24")
+    want = exponential_lightmap(m)
+    got, err = montecarlo_lightmap(m, 4000, seed=3)
+    z = (got - want) / np.maximum(err, 1e-12)
+    ok = np.isfinite(want)
+    assert np.all(np.abs(z[ok]) < 5) and np.mean(z[ok] ** 2) < 2.5
 
 
 def test_the_leak_rule_leaves_every_shipped_compass8_map_unchanged(monkeypatch):

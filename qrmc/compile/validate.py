@@ -16,6 +16,7 @@ import numpy as np
 
 from qrmc.errors import InputError
 from qrmc.compile.walk.shifts import advance, surface_mask
+from qrmc.compile.walk.trace_walk import trace_walk
 from qrmc.compile.walk.walk_model import WalkModel
 
 __all__ = ["check_walks", "walk_support", "WalkSupport", "voxel_field"]
@@ -57,8 +58,22 @@ def _error(model, message, cell) -> InputError:
     return InputError(message, file=model.scene.source, field=field, line=line)
 
 
+def _trace_support(model: WalkModel) -> WalkSupport:
+    """`shift: trace`: each pixel's walk with the absorbing rule (walk/trace_walk.py); the coin voxels
+    include the air voxels where absorbed walkers are parked (their coin must stay the identity)."""
+    bits = [int(np.log2(n)) for n in model.scene.size]
+    weights = np.array([1 << sum(bits[:a]) for a in range(model.scene.dims)], dtype=np.int64)
+    points = []
+    for px in model.pixels:  # step i's support (after its coin) stands where step i's coin acts
+        pos = np.array([p for st in trace_walk(model, px) for p, _ in st.support], dtype=np.int64)
+        points.append(frozenset(int(v) for v in np.unique((pos >> model.table.fraction_bits) @ weights)))
+    return WalkSupport(tuple(points))
+
+
 def walk_support(model: WalkModel) -> WalkSupport:
     """Check every reachable walker state; raise the first pixel's error as InputError."""
+    if model.scene.shift == "trace":
+        return _trace_support(model)
     scene, table = model.scene, model.table
     f, d, dims, s = table.fraction_bits, table.count, scene.dims, model.steps
     size = np.asarray(scene.size, dtype=np.int64)

@@ -18,15 +18,17 @@ plain enumeration to 1e-12).  The work per step is bounded by (reachable states)
 
 Transitions with |C|^2 <= PROBABILITY_FLOOR (1e-24; floating-point residue of zero entries) are
 dropped.  A branch of non-zero probability that leaves the grid raises WalkLeftGridError (a
-ValueError), whatever its throughput.
+ValueError), whatever its throughput, except where `shift: trace`'s absorbing rule ends it
+(exponential_expectations).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from qrmc.compile.walk.shifts import advance, surface_mask
-from .transitions import (channel_index, check_inside, initial_directions, resolve_pixel,
+from qrmc.compile.walk.shifts import advance, surface_mask, trace_stops
+from qrmc.compile.walk.trace_walk import LIVE, OPEN, jump
+from .transitions import (PROBABILITY_FLOOR, channel_index, check_inside, initial_directions, resolve_pixel,
                     transition_probabilities)
 
 __all__ = ["exponential_lightmap", "exponential_pixel", "exponential_probability",
@@ -65,9 +67,12 @@ def exponential_expectations(model, pixels=None, leaks: str = "refuse") -> np.nd
 
     These are in the scene's normalised units (model.le is emission / emission_scale); multiply by
     model.emission_scale for pixel values, divide by model.steps for the oracle's Pr(out = 1).
-    `leaks="absorb"` (exploration only, benchmarks/physical_gap.py; no circuit compiles it) ends a
-    branch that leaves the grid or enters an interior voxel instead of raising, as if the world outside
-    were black; `"refuse"` (every qrmc command) raises.
+    With `shift: trace` a branch ends where the absorbing rule absorbs its walker (leaves through a
+    wall, enters an interior voxel, or lands on a state a nearer walker of the same pixel lands on:
+    walk/trace_walk.py), as the circuit's parked walkers do; an open boundary raises.
+    `leaks="absorb"` (exploration only, benchmarks/physical_gap.py; no circuit compiles it) also ends a
+    branch that crosses an open boundary, and with `shift: march` one that leaves the grid or enters an
+    interior voxel, as if the world outside were black; `"refuse"` (every qrmc command) raises there.
     """
     if leaks not in ("refuse", "absorb"):
         raise ValueError(f"leaks must be 'refuse' or 'absorb', got {leaks!r}")
@@ -78,6 +83,7 @@ def exponential_expectations(model, pixels=None, leaks: str = "refuse") -> np.nd
     s = model.steps
     probs = transition_probabilities(model)
     surface = surface_mask(model)
+    stops = trace_stops(model) if model.scene.shift == "trace" else None
     coin_of, le, lr = model.coin_of, model.le, model.lr
     nch = le.shape[-1]
     npix = len(pixels)
@@ -103,14 +109,18 @@ def exponential_expectations(model, pixels=None, leaks: str = "refuse") -> np.nd
         vox = pos >> f
         cid = coin_of[tuple(vox.T)] + 1
         trans = probs[cid, :, w]  # (n, d): probability of each outgoing direction
-        src, w = np.nonzero(trans)
+        # trace: the support trace_walk decides collisions on (p > 1e-24), which the circuit has too
+        src, w = np.nonzero(trans > PROBABILITY_FLOOR if stops is not None else trans)
         wt = wt[src] * trans[src, w][:, None]
-        pos = advance(model, pos[src], w, surface)
-        pid = pid[src]
-        if leaks == "absorb":
-            keep = np.all((pos >= 0) & (pos < np.asarray(model.scene.size) << f), axis=1)
-            keep[keep] = ~(surface & (coin_of < 0))[tuple((pos[keep] >> f).T)]
+        if model.scene.shift == "trace" or leaks == "absorb":
+            pos, fate = jump(model, pid[src], pos[src], w, surface, stops)
+            pid = pid[src]
+            # trace absorbs by its rule (walk/trace_walk.py); an open boundary raises below unless absorbed
+            keep = (fate == LIVE) | ((fate == OPEN) & (leaks != "absorb"))
             pid, pos, w, wt = pid[keep], pos[keep], w[keep], wt[keep]
+        else:
+            pos = advance(model, pos[src], w, surface)
+            pid = pid[src]
         vox = pos >> f
         check_inside(model, vox, i, lambda r: pixels[pid[r]].cell)
         at = tuple(vox.T)

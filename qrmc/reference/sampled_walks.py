@@ -19,6 +19,7 @@ import math
 import numpy as np
 
 from qrmc.compile.walk.shifts import advance, surface_mask
+from qrmc.compile.walk.trace_walk import absorbed_keys, state_keys
 from .transitions import (channel_index, check_inside, initial_directions, resolve_pixel,
                     transition_probabilities)
 from qrmc.errors import InputError
@@ -69,6 +70,7 @@ def _walk_paths(model, pixel, channel: int, n: int, rng: np.random.Generator, cu
     alive = np.ones(n, dtype=bool)
     origin = lambda r: pixel.cell  # noqa: E731
     surface = surface_mask(model)
+    absorbed = absorbed_keys(model, pixel) if model.scene.shift == "trace" else None
     for i in range(1, model.steps + 1):
         vox = pos >> f
         cid = model.coin_of[tuple(vox.T)] + 1
@@ -78,6 +80,8 @@ def _walk_paths(model, pixel, channel: int, n: int, rng: np.random.Generator, cu
         # (its cumulative value equals its predecessor's), and one always exists (the last is 1.0)
         w = np.argmax(rows > u[:, None], axis=1)
         alive &= u < rows[:, -1]  # past a sub-stochastic column's total: absorbed, the walk ends here
+        if absorbed is not None:  # trace's absorbing rule (walk/trace_walk.py), decided on the support
+            alive &= ~np.isin(state_keys(model, pos, w), absorbed[i - 1])
         through[~alive] = 0.0
         pos = np.where(alive[:, None], advance(model, pos, w, surface), pos)
         vox = pos >> f

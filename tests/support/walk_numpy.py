@@ -50,13 +50,76 @@ def trace_target(model, pos, w):
             return pos
 
 
+def trace_fate(model, pos, w):
+    """(target, lattice steps taken, fate) of one traced jump, point by point: 'wall' if it leaves the grid
+    without standing in air on the way (its start included), 'open' if it leaves after air, 'interior'
+    if it stops in a surface voxel with no normal, else 'live' (docs/circuits.md, the absorbing rule)."""
+    scene, table = model.scene, model.table
+    f = table.fraction_bits
+    air = lambda v: scene.materials[scene.grid[v]].kind == "air"  # noqa: E731
+    seen_air = air(tuple(p >> f for p in pos))
+    target, n = list(pos), 0
+    while True:
+        prev = tuple(p >> f for p in target)
+        target = [p + int(table.shifts[w, a]) for a, p in enumerate(target)]
+        n += 1
+        vox = tuple(p >> f for p in target)
+        if any(not 0 <= v < k for v, k in zip(vox, scene.size)):
+            return target, n, "open" if seen_air else "wall"
+        if air(vox):
+            seen_air = True
+            continue
+        normal = model.normals.get(vox)
+        if normal is None:
+            return target, n, "interior"
+        if air(prev) or float(np.dot(table.unit[w], table.unit[normal])) <= 1e-9:
+            return target, n, "live"
+
+
+def trace_fates(model, pixel, floor=1e-24):
+    """Per step i = 1..s: {(p, w): (target, fate)} over the classical support (every state a branch with
+    p(w'|w) > floor per step reaches), collisions resolved: of the live walkers of one direction that
+    land on one state, the one fewest lattice steps away is kept, the others are 'collision'."""
+    f = model.table.fraction_bits
+    start = tuple(model.start_position(pixel.cell))
+    states = {(start, w) for w in (range(model.table.count) if pixel.kind == "air" else [pixel.direction])}
+    out = []
+    for _ in range(model.steps):
+        after = set()
+        for p, w in states:
+            c = int(model.coin_of[tuple(v >> f for v in p)])
+            if c < 0:
+                after.add((p, w))
+            else:
+                col = np.asarray(model.transitions[c])[:, w]
+                after |= {(p, int(o)) for o in range(len(col)) if col[o] > floor}
+        fates, best = {}, {}
+        for p, w in sorted(after):
+            target, n, fate = trace_fate(model, list(p), w)
+            fates[(p, w)] = [tuple(target), n, fate]
+            if fate == "live":
+                key = (tuple(target), w)
+                best[key] = min(best.get(key, n), n)
+        for (p, w), rec in fates.items():
+            if rec[2] == "live" and rec[1] > best[(rec[0], w)]:
+                rec[2] = "collision"
+        out.append({k: (v[0], v[2]) for k, v in fates.items()})
+        states = {(t, w) for (p, w), (t, fate) in out[-1].items() if fate == "live"}
+    return out
+
+
 def reference_state(model, pixel, channel, layout) -> np.ndarray:
     scene, table, s = model.scene, model.table, model.steps
     f = table.fraction_bits
     axes = "xyz"[:scene.dims]
-    F = Fields(layout)
     nq = layout.num_qubits
-    psi = np.zeros(1 << nq, complex)
+    traced = getattr(scene, "shift", "march") == "trace"
+    fates = trace_fates(model, pixel) if traced else None
+    # one extra top qubit marks absorbed walkers: nothing acts on them but the P block
+    F = Fields(layout)
+    F.idx = np.arange(2 << nq, dtype=np.int64)
+    dead = F.idx >> nq & 1 == 1
+    psi = np.zeros(2 << nq, complex)
     start = model.start_position(pixel.cell)
     base = 0
     for a, v in zip(axes, start):
@@ -81,8 +144,9 @@ def reference_state(model, pixel, channel, layout) -> np.ndarray:
         cid = model.coin_of[vox]
         w = F.get("dir")
         out = np.zeros_like(psi)
-        ident = cid < 0
+        ident = (cid < 0) | dead
         out[ident] += psi[ident]
+        cid = np.where(dead, -1, cid)
         for c, mat in enumerate(coins):
             sel = cid == c
             for w_in in range(dim):
@@ -98,14 +162,22 @@ def reference_state(model, pixel, channel, layout) -> np.ndarray:
     def march_to_surface(pos, w):
         return trace_target(model, pos, w)
 
-    def apply_trace(psi):
+    def apply_trace(psi, step):
         w = F.get("dir")
         coords = [F.get(a) for a in axes]
         out = np.zeros_like(psi)
         seen = set()
         for i in np.flatnonzero(np.abs(psi) > 0):
             pos = [int(c[i]) for c in coords]
+            if dead[i]:
+                out[i] += psi[i]
+                continue
             new = march_to_surface(pos, int(w[i]))
+            target, fate = fates[step - 1][(tuple(pos), int(w[i]))]
+            assert list(target) == list(new)
+            if fate != "live":
+                out[i | 1 << nq] += psi[i]
+                continue
             j = int(i)
             for a, v in zip(axes, new):
                 for b, q in enumerate(layout[a].qubits):
@@ -115,9 +187,9 @@ def reference_state(model, pixel, channel, layout) -> np.ndarray:
             out[j] += psi[i]
         return out
 
-    def apply_shift(psi):
-        if getattr(scene, "shift", "march") == "trace":
-            return apply_trace(psi)
+    def apply_shift(psi, step):
+        if traced:
+            return apply_trace(psi, step)
         w = F.get("dir")
         dest = F.idx.copy()
         for a_i, a in enumerate(axes):
@@ -136,11 +208,11 @@ def reference_state(model, pixel, channel, layout) -> np.ndarray:
         bit = (F.idx >> q) & 1
         partner = F.idx ^ (1 << q)
         out = np.where(bit == 0, c * psi - sn * psi[partner], sn * psi[partner] + c * psi)
-        return out
+        return np.where(dead, psi, out)
 
     for i in range(1, s + 1):
         psi = apply_coin(psi)
-        psi = apply_shift(psi)
+        psi = apply_shift(psi, i)
         psi = apply_ry_by_voxel(psi, f"le{i}", model.le[..., channel])
         if i < s:
             psi = apply_ry_by_voxel(psi, f"lr{i}", model.lr[..., channel])
@@ -159,7 +231,8 @@ def reference_state(model, pixel, channel, layout) -> np.ndarray:
         if s > 1:
             cond &= F.get("step") == i - 1
         psi = np.where(cond, psi[F.idx ^ (1 << out_q)], psi)
-    return psi
+    # without absorbed walkers the state is the circuit's; with them, compare sample-qubit marginals
+    return psi[:1 << nq] if not np.any(psi[1 << nq:]) else psi
 
 
 def probability_one(psi, qubit) -> float:

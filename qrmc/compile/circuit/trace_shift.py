@@ -1,8 +1,9 @@
 """S for `shift: trace`: jump to the next surface along the direction, as controlled transpositions.
 
 The classical walk from the pixel gives, before each step, the walker states (position, direction) that
-can carry amplitude; on them the step is the partial injection (p, w) -> (advance(p, w), w)
-(compile/walk/shifts.py says why it is injective).  For each direction it is completed to a permutation
+can carry amplitude; on them the step is the partial injection (p, w) -> (advance(p, w), w), with the
+walkers that leave through a wall, enter an interior or collide parked in unused air states
+(compile/walk/trace_walk.py, the absorbing rule).  For each direction it is completed to a permutation
 of the positions it touches (images outside the support map back to sources outside the image), split
 into cycles and each cycle into transpositions.  A transposition of position values a and b is three
 layers: CX from a pivot bit j (where a and b differ) onto the other differing bits, which turns the pair
@@ -16,8 +17,7 @@ from __future__ import annotations
 import numpy as np
 from qiskit import QuantumCircuit
 
-from qrmc.compile.walk.shifts import advance, surface_mask
-from qrmc.errors import InputError
+from qrmc.compile.walk.trace_walk import trace_walk
 from .cubes import cover, cube_literals
 from .ir import TraceShift, Transposition
 from .pathsum import controlled_x
@@ -25,7 +25,6 @@ from .pathsum import controlled_x
 __all__ = ["walker_supports", "trace_shift_ops", "lower_trace_shift", "position_value"]
 
 AXES = ("x", "y", "z")
-COIN_TOL = 1e-12
 
 
 def position_value(pos, widths) -> int:
@@ -36,56 +35,10 @@ def position_value(pos, widths) -> int:
     return value
 
 
-def _coin_step(model, states: set) -> set:
-    """Directions after the coin (coined walk) or the scattering (history walk): p(o|i) > COIN_TOL**2,
-    which for a coin is |C| > COIN_TOL."""
-    f = model.table.fraction_bits
-    out = set()
-    for pos, w in states:
-        c = int(model.coin_of[tuple(p >> f for p in pos)])
-        if c < 0:
-            out.add((pos, w))
-            continue
-        col = np.asarray(model.transitions[c])[:, w]
-        out.update((pos, int(w2)) for w2 in np.flatnonzero(col > COIN_TOL ** 2))
-    return out
-
-
 def walker_supports(model, pixel):
-    """[(support before step i's shift, {(p, w): (hit, w)})] for i = 1..s, classically (a superset of
-    the true support, like the reachability pass).  InputError if a walker leaves the grid."""
-    start = tuple(model.start_position(pixel.cell))
-    dirs = range(model.table.count) if pixel.kind == "air" else (pixel.direction,)
-    states = {(start, int(w)) for w in dirs}
-    surface = surface_mask(model)
-    extent = np.array(model.scene.size) << model.table.fraction_bits
-    out = []
-    for step in range(1, model.steps + 1):
-        states = _coin_step(model, states)
-        ordered = sorted(states)
-        pos = np.array([p for p, _ in ordered], dtype=np.int64)
-        w = np.array([d for _, d in ordered], dtype=np.int64)
-        new = advance(model, pos, w, surface)
-        bad = ~np.all((new >= 0) & (new < extent), axis=1)
-        if bad.any():
-            i = int(np.flatnonzero(bad)[0])
-            f = model.table.fraction_bits
-            vec = tuple(float(v) for v in model.table.vectors[w[i]])
-            raise InputError(
-                f"open boundary: a walker from pixel {list(pixel.cell)} at voxel {[int(v) >> f for v in pos[i]]} "
-                f"moving {vec} leaves the grid at step {step} before it reaches a surface; close the boundary "
-                "with surface voxels", file=model.scene.source, field="shift", line=model.scene.lines.get("shift"))
-        moves = {(tuple(int(v) for v in pos[i]), int(w[i])): (tuple(int(v) for v in new[i]), int(w[i]))
-                 for i in range(len(ordered))}
-        if len(set(moves.values())) != len(moves):  # walkers behind one stretch of back faces (shifts.py)
-            raise InputError(
-                f"shift: trace is not a permutation for pixel {list(pixel.cell)} at step {step}: two walkers "
-                "on one ray behind the same back-facing surface land on one state; use shift: march or "
-                "another direction table", file=model.scene.source, field="shift",
-                line=model.scene.lines.get("shift"))
-        out.append((frozenset(states), moves))
-        states = set(moves.values())
-    return out
+    """[(support before step i's shift, {(p, w): (q, w)})] for i = 1..s: the live jumps and the absorbed
+    walkers' parkings (walk/trace_walk.py).  InputError for an open boundary."""
+    return [(st.support, st.moves) for st in trace_walk(model, pixel)]
 
 
 def _transpositions(moves: dict, widths) -> list[tuple[int, int, int]]:

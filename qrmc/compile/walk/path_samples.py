@@ -12,6 +12,7 @@ import numpy as np
 
 from qrmc.errors import InputError
 from .shifts import advance, surface_mask
+from .trace_walk import absorbed_keys, grave_voxel, state_keys
 
 __all__ = ["sample_paths", "path_values", "DEFAULT_PATHS", "PATH_SEED"]
 
@@ -33,7 +34,8 @@ def _cumulative(model) -> tuple[np.ndarray, np.ndarray]:
 
 def sample_paths(model, index: int, paths: int, seed: int = PATH_SEED) -> np.ndarray:
     """(paths, steps, dims) voxels x_1..x_s of `paths` walks from model.pixels[index]; each step is the
-    scene's shift (march, or trace to the next surface: walk/shifts.py)."""
+    scene's shift (march, or trace to the next surface: walk/shifts.py).  A path that trace's absorbing
+    rule absorbs (walk/trace_walk.py) stands in an emission-free air voxel from then on."""
     pixel = model.pixels[index]
     rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed, spawn_key=(index,))))
     f = model.table.fraction_bits
@@ -43,6 +45,8 @@ def sample_paths(model, index: int, paths: int, seed: int = PATH_SEED) -> np.nda
     w = np.full(paths, pixel.direction, np.int64)
     out = np.empty((paths, model.steps, model.scene.dims), np.int64)
     size = np.asarray(model.scene.size)
+    absorbed = absorbed_keys(model, pixel) if model.scene.shift == "trace" else None
+    dead = np.zeros(paths, dtype=bool)
     for i in range(model.steps):
         vox = pos >> f
         cid = model.coin_of[tuple(vox.T)] + 1
@@ -54,8 +58,10 @@ def sample_paths(model, index: int, paths: int, seed: int = PATH_SEED) -> np.nda
                              "them (p(w'|w) sums below 1); use --evaluation quantum", field="--evaluation")
         u = rng.random(paths)
         w = np.argmax(cum[cid, :, w] > u[:, None], axis=1)
-        pos = advance(model, pos, w, surface)
-        vox = pos >> f
+        if absorbed is not None:  # trace's absorbing rule: from here on the path stands in Le = 0 air
+            dead |= np.isin(state_keys(model, pos, w), absorbed[i])
+        pos = np.where(dead[:, None], pos, advance(model, pos, w, surface))
+        vox = np.where(dead[:, None], np.asarray(grave_voxel(model, pixel)) if dead.any() else 0, pos >> f)
         if np.any((vox < 0) | (vox >= size)):
             raise ValueError(f"a sampled walk from {list(pixel.cell)} left the grid")  # check_walks forbids it
         out[:, i] = vox

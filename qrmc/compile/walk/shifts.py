@@ -55,26 +55,31 @@ def surface_or_air_pass(is_surface, came_from_air, stop_here):
 
 
 def advance(model, pos: np.ndarray, w: np.ndarray, surface: np.ndarray | None = None,
-            stops: np.ndarray | None = None) -> np.ndarray:
+            stops: np.ndarray | None = None, crossed: bool = False):
     """New positions (n, D) after one step along directions w (n,); a walker that leaves the grid keeps
     the first position outside it, so callers can report it.  `surface` (surface_mask) and `stops`
-    (trace_stops) may be passed by callers that step many times."""
+    (trace_stops) may be passed by callers that step many times.  crossed=True also returns, per
+    walker, whether it stood in air on the way (its start included): a traced walker that leaves the
+    grid without crossing air left through the wall it stood in (walk/trace_walk.py)."""
     shifts = np.asarray(model.table.shifts, dtype=np.int64)
-    new = np.asarray(pos, dtype=np.int64) + shifts[w]
-    if model.scene.shift == "march":
-        return new
+    pos = np.asarray(pos, dtype=np.int64)
+    new = pos + shifts[w]
     f = model.table.fraction_bits
+    surface = surface_mask(model) if surface is None else surface
+    if model.scene.shift == "march":
+        return (new, ~surface[tuple((pos >> f).T)]) if crossed else new
     extent = np.array(model.scene.size, dtype=np.int64) << f
     stops = trace_stops(model) if stops is None else stops
-    surface = surface_mask(model) if surface is None else surface
     w = np.asarray(w, dtype=np.int64)
+    in_air = ~surface[tuple((pos >> f).T)]
     for _ in range(int(extent.max()) * 2 + 2):
         inside = np.all((new >= 0) & (new < extent), axis=1)
         active = np.zeros(len(new), dtype=bool)
         at = tuple((new[inside] >> f).T)
         came_from_air = ~surface[tuple(((new[inside] - shifts[w[inside]]) >> f).T)]
+        in_air[inside] |= ~surface[at]
         active[inside] = surface_or_air_pass(surface[at], came_from_air, stops[at + (w[inside],)])
         if not active.any():
-            return new
+            return (new, in_air) if crossed else new
         new[active] += shifts[w[active]]
     raise AssertionError("a traced walker neither hit a surface nor left the grid")
