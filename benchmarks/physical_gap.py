@@ -13,7 +13,8 @@ continuous directions, exact traversal, unsnapped normals, cosine-weighted Lambe
   material; history walk).  Both walks share one exponential reference for uniform lobes, so the walk
   knob is the lobe knob here.
 
-A configuration the compile refuses (a walker leaves the grid or enters an interior voxel) is measured
+A configuration the compile refuses (march: a walker leaves the grid or enters an interior voxel; trace
+absorbs those walkers by its rule, walk/trace_walk.py, and refuses only open boundaries) is measured
 again with the leaks absorbed (`exponential(leaks="absorb")`, as if the world outside were black) and
 marked so: that value is what the walk would give, not what qrmc compiles today.  RMSE per channel over
 the pixels both define.  A camera scene compares camera images (H x W x 3): qrmc's exact camera value
@@ -151,7 +152,8 @@ def main():
                         print(f"B={b} {spec:>18} {shift:>5} {lobe:>7}: no walk ({str(exc)[:90]})")
                         continue
                     try:
-                        check_walks(model)
+                        if shift == "march":  # trace: the reference raises where the compile refuses
+                            check_walks(model)
                         values, leaks = exact_values(model, "refuse"), "refuse"
                     except InputError as exc:
                         row["compile_refuses"] = str(exc)[:200]

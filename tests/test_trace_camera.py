@@ -176,3 +176,28 @@ def test_cli_pathtrace_of_a_camera_scene(small_path, tmp_path):
     assert img.shape == (4, 4, 3) and np.array_equal(img, want)
     res = CliRunner().invoke(cli, ["reference", small_path, "--method", "montecarlo", "-o", str(tmp_path / "m.npy")])
     assert res.exit_code == 2 and "--method" in res.output and not (tmp_path / "m.npy").exists()
+
+
+@pytest.mark.parametrize("oracles", [False, pytest.param(True, marks=pytest.mark.slow)])
+def test_corner_walkers_of_a_4cube_are_absorbed_as_the_numpy_model_says(tmp_path, oracles):
+    # an air cell beside the corner: cube26 diagonals land on the corner voxels, whose inward corner normal
+    # has outgoing directions that point out of the box (cornell3d's refusal at s >= 2 on main)
+    from qrmc.compile.walk.trace_walk import trace_walk
+    from support.walk_numpy import trace_fates
+
+    path = tmp_path / "corner.yaml"
+    path.write_text(SMALL.replace("STEPS", "2").split("pixels:")[0] + "pixels: {cells: [[1, 1, 1]]}\n")
+    m = small_model(str(path), "trace")
+    (pixel,) = m.pixels
+    ours = {(i, s): fate for i, st in enumerate(trace_walk(m, pixel)) for s, fate in st.absorbed.items()}
+    theirs = {(i, s): fate for i, step in enumerate(trace_fates(m, pixel)) for s, (_, fate) in step.items()
+              if fate != "live"}
+    assert ours == theirs and set(ours.values()) == {"wall"}
+    assert np.all(np.isfinite(exponential_expectations(m)))  # main: "leaves the grid"
+    for ch in range(3 if oracles else 0):  # 16-qubit oracles, 20 s each on a loaded machine
+        o = assemble(m, pixel, ch)
+        opt = optimize(o)
+        p = probability_one(statevector(lower(opt)), opt.objective)
+        assert abs(p - probability_one(reference_state(m, pixel, ch, o.layout), o.objective)) < EXACT
+        # the coined walk's interference here, measured: below 2e-3 of the classical value
+        assert abs(p - exponential_probability(m, pixel, ch)) < 2e-3
