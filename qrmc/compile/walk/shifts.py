@@ -18,8 +18,8 @@ compass8 scenes no walker meets a surface from behind, so nothing changes there.
 Injectivity.  For one direction the stopping set is fixed, so two walkers whose traces end at the same
 point lie on one lattice line through it and the farther one passes the nearer's start.  They collide
 only if that start is not a stop for w, i.e. the farther walker stood behind the nearer one inside the
-same stretch of back-facing surface.  compile/circuit/trace_shift.py checks each pixel's reachable
-states and refuses such a scene (no shipped scene with its own table has one; tiny2d with circle:24 does).  Sub-voxel positions
+same stretch of back-facing surface; walk/trace_walk.py's absorbing rule then keeps the nearer one (no
+shipped scene with its own table has such a pair; tiny2d with circle:24 does).  Sub-voxel positions
 are kept as in `march`: dropping them would make two walkers of a fine table land on one state.
 """
 
