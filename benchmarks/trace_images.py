@@ -8,6 +8,7 @@ folder) the trace panel is that render's quantum estimate instead.
 
     python benchmarks/trace_images.py scenes/room2d.yaml --render renders/room2d-trace --out docs/img/room2d_shifts.png
     python benchmarks/trace_images.py scenes/cornell3d.yaml --samples 512 --out docs/img/cornell3d_shifts.png
+    python benchmarks/trace_images.py scenes/room2d.yaml --trace-table circle:32 --trace-lobe cosine --out docs/img/room2d_shifts_circle32.png
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ from qrmc.compile.validate import check_walks
 from qrmc.compile.walk.walk_model import build_walk
 from qrmc.errors import InputError
 from qrmc.report.images import tone_map
-from physical_gap import exact_values, physical_values, rmse
+from physical_gap import exact_values, physical_values, rmse, table_of
 
 
 def panel(values, is_camera):
@@ -41,12 +42,23 @@ def main():
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--render", help="a `qrmc render --shift trace` folder: its estimate is the trace panel")
     ap.add_argument("--out", required=True)
+    ap.add_argument("--trace-table", help="the trace panel's direction table (physical_gap.py's table specs), "
+                    "e.g. circle:32; default: the scene's")
+    ap.add_argument("--trace-lobe", choices=["uniform", "cosine"], default="uniform",
+                    help="the trace panel's Lambertian lobe (cosine: the history walk)")
     args = ap.parse_args()
     t0 = time.time()
     base = load_scene(args.scene)
     maps, titles, notes = [], [], {}
     for shift in ("march", "trace"):
-        model = build_walk(dataclasses.replace(base, shift=shift))
+        scene = dataclasses.replace(base, shift=shift)
+        if shift == "trace" and (args.trace_table or args.trace_lobe == "cosine"):
+            mats = tuple(dataclasses.replace(m, lobe=args.trace_lobe) if m.kind == "lambertian" else m
+                         for m in base.materials)
+            scene = dataclasses.replace(scene, materials=mats,
+                                        walk="history" if args.trace_lobe == "cosine" else scene.walk,
+                                        directions=table_of(args.trace_table) if args.trace_table else base.directions)
+        model = build_walk(scene)
         try:
             check_walks(model)
             values, note = exact_values(model, "refuse"), ""
@@ -56,7 +68,9 @@ def main():
             name = "image.npy" if model.camera is not None else "lightmap.npy"
             values, note = np.load(os.path.join(args.render, "run", name)), ", quantum estimate"
         maps.append(values)
-        titles.append(f"{shift}, s = {base.steps}{note}")
+        custom = shift == "trace" and (args.trace_table or args.trace_lobe == "cosine")
+        extra = f", {model.table.name}, {args.trace_lobe} lobe" if custom else ""
+        titles.append(f"{shift}, s = {base.steps}{extra}{note}")
         notes[shift] = note
     physical, err = physical_values(build_walk(base), args.samples, args.seed, base.steps)
     maps.append(physical)
@@ -75,7 +89,7 @@ def main():
         ax.set_yticks([])
     fig.savefig(args.out, format="png")
     doc = {"scene": args.scene, "out": args.out, "samples": args.samples, "seed": args.seed,
-           "render": args.render, "titles": titles,
+           "render": args.render, "trace_table": args.trace_table, "trace_lobe": args.trace_lobe, "titles": titles,
            "rmse_vs_physical": {s: rmse(m, physical) for s, m in zip(("march", "trace"), maps)},
            "max_physical_stderr": float(np.nanmax(err)), "seconds": time.time() - t0,
            "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), "machine": platform.machine()}

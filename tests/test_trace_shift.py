@@ -103,8 +103,10 @@ def test_bad_shift_input(scene_file, tmp_path):
     open_room = text.replace("cgLc\n    g..r", "cgLc\n    ...r")  # a hole in the left wall
     hole = scene_file(open_room.replace("steps: 2", "steps: 2\nshift: trace"), "hole.yaml")
     res = runner.invoke(cli, ["compile", hole, "-o", str(tmp_path / "o2"), "--quiet"])
-    assert res.exit_code == 2 and "leaves the grid" in res.output
+    assert res.exit_code == 2 and "shift: open boundary" in res.output and "crosses air and leaves the grid" in res.output
     assert not (tmp_path / "o2").exists()
+    res = runner.invoke(cli, ["reference", hole, "-o", str(tmp_path / "h.npy")])  # absorbing is not offered
+    assert res.exit_code == 2 and "shift: open boundary" in res.output and not (tmp_path / "h.npy").exists()
     fog = scene_file(text.replace("air:    {type: air}", "air:    {type: air, reflectance: 0.9}"), "fog.yaml")
     res = runner.invoke(cli, ["compile", fog, "--shift", "trace", "-o", str(tmp_path / "o3"), "--quiet"])
     assert res.exit_code == 2 and "absorbing air" in res.output
