@@ -10,7 +10,6 @@ import sys
 import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), '..', 'tests'))
-import numpy as np
 from qrmc.compile.scene.loader import load_scene
 from qrmc.compile.walk.walk_model import build_walk
 from qrmc.compile.walk.trace_walk import trace_walk

@@ -14,7 +14,6 @@ everything else as don't-care, compile/circuit/cubes.py); the CXs again.
 
 from __future__ import annotations
 
-import numpy as np
 from qiskit import QuantumCircuit
 
 from qrmc.compile.walk.trace_walk import trace_walk
