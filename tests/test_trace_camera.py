@@ -201,3 +201,22 @@ def test_corner_walkers_of_a_4cube_are_absorbed_as_the_numpy_model_says(tmp_path
         assert abs(p - probability_one(reference_state(m, pixel, ch, o.layout), o.objective)) < EXACT
         # the coined walk's interference here, measured: below 2e-3 of the classical value
         assert abs(p - exponential_probability(m, pixel, ch)) < 2e-3
+
+
+def test_emulated_paths_of_cornell3d_absorb_as_the_exponential_reference(tmp_path):
+    # cornell3d at s = 2 with trace: hit [4, 4, 4]'s walkers reach the corner voxel and leave through it
+    from conftest import scene_path
+    from qrmc.compile.walk.path_samples import path_values, sample_paths
+    from qrmc.compile.walk.trace_walk import grave_voxel
+
+    path = tmp_path / "c2.yaml"
+    path.write_text(open(scene_path("cornell3d")).read().replace("steps: 4", "steps: 2\nshift: trace"))
+    m = build_walk(load_scene(str(path)))
+    k = next(i for i, px in enumerate(m.pixels) if px.cell == (4, 4, 4) and px.direction == 13)
+    want = exponential_expectations(m, (m.pixels[k],))[0]
+    vox = sample_paths(m, k, 40000, seed=5)
+    grave = np.all(vox == np.asarray(grave_voxel(m, m.pixels[k])), axis=-1)
+    assert grave.any() and not grave[:, 0].any()  # absorbed at step 2 only, and then for good
+    for ch in range(3):
+        v = path_values(m, vox, ch)
+        assert abs(v.mean() - want[ch]) < 5 * v.std() / np.sqrt(len(v)) + 1e-12, ch
