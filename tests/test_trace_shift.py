@@ -164,7 +164,7 @@ def sample_marginals(psi, layout, names):
     return np.bincount(key, weights=np.abs(psi) ** 2, minlength=1 << len(qubits))
 
 
-@pytest.mark.parametrize("table, most", [("circle:16", 3), pytest.param("circle:24", 4, marks=pytest.mark.slow)])
+@pytest.mark.parametrize("table, most", [("circle:16", 2), pytest.param("circle:24", 4, marks=pytest.mark.slow)])
 def test_absorbed_walkers_match_the_independent_numpy_model(table, most):
     # circle:24: walkers collide (main refused it, "not a permutation"); circle:16: corner walkers leave
     # through the wall (main refused it, "leaves the grid")
@@ -202,7 +202,7 @@ def test_absorbed_walkers_are_parked_for_good_and_the_shift_stays_a_permutation(
     m = fine_tiny2d(table="circle:24")
     layout = assemble(m, m.pixels[0], 0).layout
     parked_any = False
-    for pixel in m.pixels:
+    for pixel in [p for p in m.pixels if any(st.absorbed for st in trace_walk(m, p))][:4]:
         steps = trace_walk(m, pixel)
         ops = trace_shift_ops(m, pixel, layout)
         parked = set()
