@@ -195,6 +195,21 @@ def test_absorbed_walkers_match_the_independent_numpy_model(table, most):
     assert fates == ({"collision"} if table == "circle:24" else {"collision", "wall"})
 
 
+@pytest.mark.slow
+def test_absorbed_walkers_in_the_history_walk_equal_the_exponential_reference():
+    # 19-qubit oracles: the pixels of tiny2d with circle:16 whose walks absorb walkers
+    from qrmc.compile.circuit.assemble_history import assemble_history
+    from qrmc.compile.walk.trace_walk import trace_walk
+
+    m = fine_tiny2d(walk="history", table="circle:16")
+    pixels = [p for p in m.pixels if any(st.absorbed for st in trace_walk(m, p))][:3]
+    assert pixels
+    for k, pixel in enumerate(pixels):
+        opt = optimize(assemble_history(m, pixel, k % 3))
+        p = probability_one(statevector(lower(opt)), opt.objective) if opt.ops else 0.0
+        assert abs(p - exponential_probability(m, pixel, k % 3)) < EXACT, pixel.cell
+
+
 def test_absorbed_walkers_are_parked_for_good_and_the_shift_stays_a_permutation():
     from qrmc.compile.circuit.trace_shift import trace_shift_ops
     from qrmc.compile.walk.trace_walk import trace_walk
