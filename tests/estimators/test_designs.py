@@ -59,7 +59,9 @@ def test_hpd_in_t_is_the_hpd_in_a_mapped_back():
 
 
 def test_chebae_runs_the_largest_circuit_whose_branch_holds_the_interval():
-    est = make_estimator("chebae").estimate(ExactSampler(0.3, 7), Budget(max_oracle_calls=1000))
+    # The rule alone: no reserve rounds at n = 1 between the steps.
+    est = make_estimator("chebae", alias_risk=1e-3, reserve=0.0).estimate(ExactSampler(0.3, 7),
+                                                                          Budget(max_oracle_calls=1000))
     ns = [2 * k + 1 for k, _, _ in est.records]
     # Not tied to a growth ratio: some step grows n by less than 2 (IQAE's min_ratio).
     assert any(1 < b / a < 2 for a, b in zip(ns, ns[1:]))
@@ -72,6 +74,38 @@ def test_chebae_runs_the_largest_circuit_whose_branch_holds_the_interval():
         assert math.floor(n * t_lo) + 1 >= n * t_hi - 2e-3 * n  # grid-level tolerance
         m = n + 2
         assert not math.floor(m * t_lo) + 1 >= m * t_hi + 2e-2 * m
+
+
+@pytest.mark.parametrize("a, calls", [(0.3, 10_000), (0.5, 1000), (0.01, 100_000)])
+def test_chebae_keeps_its_reserve_of_calls_at_n_1(a, calls):
+    chebae = make_estimator("chebae")
+    est = chebae.estimate(ExactSampler(a, 5), Budget(max_oracle_calls=calls))
+    at_one = sum(m for k, m, _ in est.records if k == 0)
+    last = max(m * (2 * k + 1) for k, m, _ in est.records)
+    assert chebae.reserve == 0.02 and at_one >= chebae.reserve * est.oracle_calls - last
+    assert sum(m * (2 * k + 1) for k, m, _ in est.records if k > 0) > 0.9 * calls  # not all at n = 1
+
+
+@pytest.mark.parametrize("seed, calls, broken", [
+    (555, 1000, {"alias_risk": 1e-2}),    # the first 12 coin flips all read 0
+    (180, 10_000, {"alias_risk": 3e-2}),  # the first 8 all read 1
+])
+def test_chebae_reserve_pulls_back_a_run_settled_on_a_far_alias(seed, calls, broken):
+    a = 0.5
+
+    def run(**options):
+        return make_estimator("chebae", **options).estimate(
+            ExactSampler(a, np.random.SeedSequence([seed, 20261216])), Budget(max_oracle_calls=calls))
+
+    bad = run(**broken, reserve=0.0)
+    # Confidently wrong, and from the data, not the grid: the dense posterior of the same
+    # records excludes a = 1/2 as well.
+    assert abs(bad.value - a) > 0.3 and not bad.ci_low <= a <= bad.ci_high
+    low, high = dense_hpd(bad.records, 0.975)
+    assert not low <= a <= high
+    good = run(**broken)  # the default reserve of 2% of the calls at n = 1
+    assert good.ci_low <= a <= good.ci_high
+    assert abs(good.value - a) * good.oracle_calls / math.sqrt(a * (1 - a)) <= 20
 
 
 @pytest.mark.parametrize("a", [0.0, 1.0])

@@ -13,8 +13,9 @@ from .iqae import IterativeAE
 from .mlae import MaximumLikelihoodAE
 from .montecarlo import MonteCarlo
 
-# Sound at every amplitude and budget swept, with the lowest C (docs/estimators.md).
-DEFAULT_ESTIMATOR = "bae"
+# Sound at every amplitude and budget swept, with the lowest C and the shortest alias
+# tails of those swept on 1,000 seeds (docs/estimators.md).
+DEFAULT_ESTIMATOR = "chebae"
 
 ESTIMATORS: dict[str, type[Estimator]] = {
     "bae": BayesianAE,
