@@ -132,17 +132,15 @@ def test_results_are_complete_and_deduplicated(tiny_dir, tmp_path):
         assert lm[tuple(r["pixel"]) + ("rgb".index(r["channel"]),)] == r["value"]
 
 
-def test_default_estimator_run_holds_the_classical_reference_in_its_intervals(tiny_dir, tmp_path):
+def test_chebae_run_holds_the_classical_reference_in_its_intervals(tiny_dir, tmp_path):
     from qrmc.compile.scene.loader import load_scene
     from qrmc.compile.walk.walk_model import build_walk
     from qrmc.reference import reference_lightmap
-    from qrmc.run.estimators import DEFAULT_ESTIMATOR
-
     reference, _ = reference_lightmap(build_walk(load_scene(scene_path("tiny2d"))), "exponential")
-    res = run_folder(copy(tiny_dir, tmp_path), RunSettings(max_oracle_calls=1000, epsilon=None))
+    res = run_folder(copy(tiny_dir, tmp_path), RunSettings(estimator="chebae", max_oracle_calls=1000, epsilon=None))
     inside = 0
     for r in res.records:
-        assert r["estimator"] == DEFAULT_ESTIMATOR == "chebae" and r["oracle_calls"] <= 1000
+        assert r["estimator"] == "chebae" and r["oracle_calls"] <= 1000
         ref = reference[tuple(r["pixel"]) + ("rgb".index(r["channel"]),)]
         inside += r["value_ci"][0] <= ref <= r["value_ci"][1]
         assert abs(r["value"] - ref) <= 0.02

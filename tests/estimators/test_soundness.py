@@ -77,32 +77,29 @@ def test_default_estimator_is_the_one_the_cli_and_runner_use():
 
 @pytest.mark.parametrize("a, calls", [(0.05, 1000), (0.3, 10_000)])
 def test_default_estimator_is_sound_calibrated_and_efficient(a, calls):
-    # An earlier default (iqae) gave C 11-12 here (docs/estimators.md).
+    # The old default (iqae) gave C 11-12 here (docs/estimators.md).
     coverage, c, worst, calibration, _, _ = sweep(DEFAULT_ESTIMATOR, a, 100, salt=calls, max_oracle_calls=calls)
     assert coverage >= 0.9          # 95% nominal; 100 runs leave ~2 standard errors
     assert worst <= 20              # no alias tail
-    # Half-width tracks the error: the default reports the 97.5% HPD (z = 2.24 for Gaussian
-    # errors; the 95% one under-covered near the edges).
+    # Half-width tracks the error: bae reports the 97.5% HPD (z = 2.24 for Gaussian
+    # errors; the 95% one under-covered near the edges), measured 2.61 here (2.27 before).
     assert 1.4 <= calibration <= 2.7
-    # chebae: 6.10 at a = 0.05 on these 100 seeds, where bae gave 5.17 (on the sweep's 1,000
-    # seeds the two are closer, docs/estimators.md): the one point above 6.
-    assert c <= (6.5 if a == 0.05 else 6.0)
+    assert c <= 6.0
 
 
-def test_default_has_no_alias_tail_at_a_half_where_bae_had():
-    # bae, the previous default, erred by 32 σ/N on seed 85 of these (113 σ/N worst over
-    # 1,000 seeds); the 1,000-seed sweep of the default is in docs/estimators.md.
-    coverage, c, worst, calibration, _, _ = sweep(DEFAULT_ESTIMATOR, 0.5, 100, salt=20261216,
-                                                  max_oracle_calls=1000)
+def test_chebae_has_no_alias_tail_at_a_half_where_bae_has():
+    # bae errs by 32 σ/N on seed 85 of these (113 σ/N worst over 1,000 seeds, chebae 44);
+    # the 1,000-seed sweeps of both are in docs/estimators.md.
+    coverage, c, worst, calibration, _, _ = sweep("chebae", 0.5, 100, salt=20261216, max_oracle_calls=1000)
     assert coverage >= 0.9 and 1.4 <= calibration <= 2.7
     assert worst <= 20 and c <= 6.0
     assert sweep("bae", 0.5, 100, salt=20261216, max_oracle_calls=1000)[2] > 30
 
 
 def test_default_estimator_covers_near_the_edge():
-    # bae's own 95% HPD covered 0.927 of these 300 runs at a = 1e-4 (the level is an
-    # average over the prior, not a promise at each a); the default, like bae, reports the
-    # HPD at half the miss rate.
+    # The posterior's own 95% HPD covered 0.927 of these 300 runs at a = 1e-4 (the level
+    # is an average over the prior, not a promise at each a); bae reports the HPD at
+    # half the miss rate, which covers 0.957 of them.
     coverage, _, _, calibration, _, _ = sweep(DEFAULT_ESTIMATOR, 1e-4, 300, salt=20261216, max_oracle_calls=1000)
     assert coverage >= 0.945
     assert calibration <= 2.6
@@ -181,7 +178,7 @@ def test_sweep_default_sound_and_calibrated(a, calls):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="issue #13 goal not reached everywhere: C <= 5 at a = 0.3, 1/2 (docs/estimators.md)",
+@pytest.mark.xfail(reason="issue #13 goals not reached at several a: C <= 5, worst <= 20 σ/N (docs/estimators.md)",
                    strict=False)
 @pytest.mark.parametrize("a", SWEEP_A)
 @pytest.mark.parametrize("calls", [1000, 10_000])

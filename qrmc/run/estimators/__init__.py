@@ -13,9 +13,9 @@ from .iqae import IterativeAE
 from .mlae import MaximumLikelihoodAE
 from .montecarlo import MonteCarlo
 
-# Sound at every amplitude and budget swept, with the lowest C and the shortest alias
-# tails of those swept on 1,000 seeds (docs/estimators.md).
-DEFAULT_ESTIMATOR = "chebae"
+# Sound at every amplitude and budget swept, with the lowest worst-case C; chebae has
+# shorter tails at 10³ calls but not at 10⁴ (1,000 seeds each, docs/estimators.md).
+DEFAULT_ESTIMATOR = "bae"
 
 ESTIMATORS: dict[str, type[Estimator]] = {
     "bae": BayesianAE,
