@@ -13,9 +13,9 @@ from .iqae import IterativeAE
 from .mlae import MaximumLikelihoodAE
 from .montecarlo import MonteCarlo
 
-# Sound at every amplitude and budget swept, with the lowest worst-case C; chebae has
-# shorter tails at 10³ calls but not at 10⁴ (1,000 seeds each, docs/estimators.md).
-DEFAULT_ESTIMATOR = "bae"
+# Sound at every amplitude swept, with the lowest worst-case C and alias tail over
+# 1,000 seeds at 10³ and 10⁴ calls (bae's: C 26, 811 σ/N; docs/estimators.md).
+DEFAULT_ESTIMATOR = "chebae"
 
 ESTIMATORS: dict[str, type[Estimator]] = {
     "bae": BayesianAE,
