@@ -93,7 +93,9 @@ def test_chebae_has_no_alias_tail_at_a_half_where_bae_has():
     coverage, c, worst, calibration, _, _ = sweep("chebae", 0.5, 100, salt=20261216, max_oracle_calls=1000)
     assert coverage >= 0.9 and 1.4 <= calibration <= 2.7
     assert worst <= 20 and c <= 6.0
-    assert sweep("bae", 0.5, 100, salt=20261216, max_oracle_calls=1000)[2] > 30
+    bae = make_estimator("bae").estimate(ExactSampler(0.5, np.random.SeedSequence([85, 20261216])),
+                                         Budget(max_oracle_calls=1000))
+    assert abs(bae.value - 0.5) * bae.oracle_calls / 0.5 > 30
 
 
 def test_default_estimator_covers_near_the_edge():
