@@ -1,16 +1,23 @@
 """The consumer matrix: oracles of every shipped scene (scenes/*.yaml, found at collection) and Grover powers,
 emitted for each target, run on every installed consumer of that target's family; Pr(objective = 1) within
 1e-12 of the reference (Aer statevector of the qrmc circuit before emission).  Missing consumers skip
-(pip install -e ".[consumers]").
+(pip install -e ".[consumers]"; the Braket SDK: ".[providers]", docs/providers.md).
 
 Default suite: each scene's representative (its first non-empty oracle) in every class, on every native
 consumer of the class (on the pure-Python ones too for tiny2d); a scene whose representative is larger than
 LIGHT_QUBITS (room2d, glossy2d, the 3D scenes) is read there by one native consumer per class; and Grover
 Q^1 A of tiny2d by the native consumers of each class.  Camera scenes' emulated oracles (what
 `qrmc compile` writes for cornell3d and spheres3d) join as "<scene>/emulated": as other scenes, with
-lamp3d's (the cheapest, 10 qubits) on every consumer as tiny2d's (their Grover powers under -m slow).  Under -m slow: every consumer on
-every scene's sample (every fifth pixel, the middle one, the representative) and Q^1 A, Q^2 A of every
-scene's representative, quantum and emulated."""
+lamp3d's (the cheapest, 10 qubits) on every consumer as tiny2d's (their Grover powers under -m slow).
+
+Under -m slow: every consumer of every class on every scene, quantum and emulated: the scene's sample (every
+fifth pixel, the middle one, the representative) and Q^1 A, Q^2 A of its representative.  Made smaller where
+it would take hours on a 2-core machine (slow_files), every (scene, class, consumer) still reading at least
+one oracle and one Grover power: on HEAVY_SCENES (cornell3d's and spheres3d's quantum walks, 18-20 qubits,
+up to 25,000 gates an oracle) the scene's cheapest non-empty oracle (fewest gates x 2^qubits) stands for the
+representative, which one native consumer per class reads (test_representative_on_the_family); and the
+readers that parse in Python (PYTHON_PARSERS: pyqasm, cirq, Braket's engine and SDK) read that one oracle
+and its Q^1 A only."""
 
 import functools
 import glob
@@ -104,21 +111,33 @@ def sample(scene):
     return list(dict.fromkeys(picks))
 
 
+@functools.lru_cache(maxsize=64)
+def circuit(scene, index, channel, k=None):
+    """The oracle, or its Grover power Q^k A, before emission."""
+    from qrmc.run.grover import grover_power
+    qc, objective = oracle_circuit(scene, index, channel)
+    return (grover_power(qc, objective, k) if k is not None else qc), objective
+
+
+@functools.lru_cache(maxsize=None)  # the same circuit is the reference of every class and consumer
+def expected(scene, index, channel, k=None):
+    return reference(*circuit(scene, index, channel, k))
+
+
 @functools.lru_cache(maxsize=512)  # every consumer of a class reads the same files: transpile them once
 def emitted(scene, index, channel, profile, target, k=None):
     from qrmc.qasm import emit_qasm, for_profile
-    from qrmc.run.grover import grover_power
-    qc, objective = oracle_circuit(scene, index, channel)
-    if k is not None:
-        qc = grover_power(qc, objective, k)
+    qc, objective = circuit(scene, index, channel, k)
     return emit_qasm(for_profile(qc, profile), target=target, measure=objective), qc, objective
 
 
-def check(profile, target, consumer, items):
-    for text, qc, objective in items:
-        expected = reference(qc, objective)
+def check(profile, target, consumer, files):
+    """files: (scene, pixel index, channel, k or None), each emitted in the class and run on the consumer."""
+    for scene, index, channel, k in files:
+        text, _, objective = emitted(scene, index, channel, profile, target, k)
+        want = expected(scene, index, channel, k)
         got = probability_one(consumer, text, objective, target)
-        assert abs(got - expected) < EXACT, (consumer, target, profile, got, expected)
+        assert abs(got - want) < EXACT, (consumer, target, profile, scene, index, channel, k, got, want)
 
 
 def default_readers(profile, target, scene):
@@ -132,9 +151,50 @@ def default_readers(profile, target, scene):
     return [c for c in readers if installed(c)]
 
 
-# scenes whose full walk is 22+ qubits (cornell3d, spheres3d: 3 x 3 position + 5 direction + ... at s = 4):
-# one representative takes 0.5-3 minutes per class, so they run under -m slow; lamp3d stands for 3D here
+# the 3D scenes' quantum walks (cornell3d, spheres3d: 18-20 qubits, 1,000-25,000 gates an oracle): one
+# representative takes 0.5-4 minutes per consumer (Qiskit's Statevector 35 ms a gate at 20 qubits), so they
+# run under -m slow only, and there on a smaller sample (slow_files); lamp3d stands for 3D in the default suite
 HEAVY_SCENES = {"cornell3d", "spheres3d"}
+
+
+@functools.lru_cache(maxsize=None)
+def cheapest_nontrivial(scene):
+    """(pixel index, channel) of the scene's non-empty oracle with the least dense-simulation work, gates x
+    2^qubits (cornell3d: 1,157 gates on 18 qubits against the representative's 7,034 on 20); built uncached,
+    since a heavy scene has hundreds of oracles."""
+    m = model(scene)
+    costs = []
+    for i in range(len(m.pixels)):
+        for c in range(3):
+            qc, _ = oracle_circuit.__wrapped__(scene, i, c)
+            if qc.size():
+                costs.append((qc.size() << qc.num_qubits, i, c))
+    return min(costs)[1:]
+
+
+# readers that parse in Python at 5-15 ms a line here (pyqasm and cirq as above, Braket's ANTLR interpreter
+# under its engine and its SDK): 50-500 s per scene's sample and 1-3 minutes per Q^2 A under the load of this
+# shared 2-core machine, hours for the suite, so under -m slow they read one oracle per scene and its Q^1 A
+PYTHON_PARSERS = SLOW_READERS | {"braket-local"}
+
+
+def slow_files(scene, consumer):
+    """(pixel index, channel) of the oracles `consumer` reads under -m slow: the sample, except on HEAVY_SCENES
+    (every fifth pixel is 16 non-empty files of up to 25,000 gates on 20 qubits there: 0.5-4 minutes each on a
+    pure-Python simulator or reader), where every consumer reads the scene's cheapest non-empty oracle (its
+    representative, 7,000-11,000 gates, is read by one native consumer per class in
+    test_representative_on_the_family), and for PYTHON_PARSERS, which read the representative only."""
+    return [one_oracle(scene)] if scene in HEAVY_SCENES or consumer in PYTHON_PARSERS else sample(scene)
+
+
+def one_oracle(scene):
+    """(pixel index, channel) of the oracle that stands for the scene where one is read under -m slow, and
+    whose Grover powers are run: the representative (HEAVY_SCENES: the cheapest non-empty oracle)."""
+    return cheapest_nontrivial(scene) if scene in HEAVY_SCENES else (first_nontrivial(scene), 0)
+
+
+def slow_powers(consumer):
+    return (1,) if consumer in PYTHON_PARSERS else (1, 2)
 
 
 def scene_params():
@@ -147,9 +207,8 @@ def test_representative_on_the_family(profile, target, scene):
     readers = default_readers(profile, target, scene)
     if not readers:
         pytest.skip("no consumer of this family installed")
-    item = emitted(scene, first_nontrivial(scene), 0, profile, target)
     for consumer in readers:
-        check(profile, target, consumer, [item])
+        check(profile, target, consumer, [(scene, first_nontrivial(scene), 0, None)])
 
 
 def slow_cases():
@@ -162,17 +221,17 @@ def slow_cases():
 @pytest.mark.parametrize("profile,target,consumer,scene", slow_cases())
 def test_oracles_on_every_consumer_of_the_family(profile, target, consumer, scene):
     pytest.importorskip(module_of(consumer))
-    check(profile, target, consumer, [emitted(scene, i, c, profile, target) for i, c in sample(scene)])
+    check(profile, target, consumer, [(scene, i, c, None) for i, c in slow_files(scene, consumer)])
 
 
-def grover_items(scene, profile, target, powers):
-    """Q^k A of the scene's representative, after checking qrmc's Q^k A is sin^2((2k+1) theta)."""
-    index = first_nontrivial(scene)
-    theta = math.asin(math.sqrt(reference(*oracle_circuit(scene, index, 0))))
-    items = [emitted(scene, index, 0, profile, target, k=k) for k in powers]
-    for k, (_, qc, objective) in zip(powers, items):
-        assert abs(reference(qc, objective) - math.sin((2 * k + 1) * theta) ** 2) < 1e-9
-    return items
+def grover_files(scene, powers, index=None, channel=0):
+    """Q^k A of the scene's representative (or of the oracle given), after checking that qrmc's Q^k A gives
+    sin^2((2k+1) theta) with sin^2 theta the oracle's Pr(1)."""
+    index = first_nontrivial(scene) if index is None else index
+    theta = math.asin(math.sqrt(expected(scene, index, channel)))
+    for k in powers:
+        assert abs(expected(scene, index, channel, k) - math.sin((2 * k + 1) * theta) ** 2) < 1e-9
+    return [(scene, index, channel, k) for k in powers]
 
 
 @pytest.mark.parametrize("profile,target", list(PROFILE_FAMILY))
@@ -182,9 +241,9 @@ def test_grover_power_on_the_native_consumers(profile, target):
     readers = [c for c in PROFILE_FAMILY[(profile, target)] if c not in SLOW_READERS and installed(c)]
     if not readers:
         pytest.skip("no consumer of this family installed")
-    items = grover_items(FAST_SCENE, profile, target, (1,))
+    files = grover_files(FAST_SCENE, (1,))
     for consumer in readers:
-        check(profile, target, consumer, items)
+        check(profile, target, consumer, files)
 
 
 @pytest.mark.slow
@@ -192,8 +251,9 @@ def test_grover_power_on_the_native_consumers(profile, target):
 @pytest.mark.parametrize("profile,target,consumer",
                          [(p, t, c) for (p, t), cs in PROFILE_FAMILY.items() for c in cs])
 def test_grover_powers_on_every_consumer_of_the_family(profile, target, consumer, scene):
+    """Q^1 A, Q^2 A (PYTHON_PARSERS: Q^1 A) of the scene's one_oracle."""
     pytest.importorskip(module_of(consumer))
-    check(profile, target, consumer, grover_items(scene, profile, target, (1, 2)))
+    check(profile, target, consumer, grover_files(scene, slow_powers(consumer), *one_oracle(scene)))
 
 
 @pytest.mark.parametrize("target", list(FAMILIES))
