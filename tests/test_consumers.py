@@ -14,7 +14,7 @@ Under -m slow: every consumer of every class on every scene, quantum and emulate
 fifth pixel, the middle one, the representative) and Q^1 A, Q^2 A of its representative.  Made smaller where
 it would take hours on a 2-core machine (slow_files), every (scene, class, consumer) still reading at least
 one oracle and one Grover power: on HEAVY_SCENES (cornell3d's and spheres3d's quantum walks, 18-20 qubits,
-up to 25,000 gates an oracle) the scene's cheapest non-empty oracle (fewest gates x 2^qubits) stands for the
+up to 25,000 gates an oracle) the scene's cheapest walk oracle (fewest gates x 2^qubits) stands for the
 representative, which one native consumer per class reads (test_representative_on_the_family); and the
 readers that parse in Python (PYTHON_PARSERS: pyqasm, cirq, Braket's engine and SDK) read that one oracle
 and its Q^1 A only."""
@@ -158,16 +158,18 @@ HEAVY_SCENES = {"cornell3d", "spheres3d"}
 
 
 @functools.lru_cache(maxsize=None)
-def cheapest_nontrivial(scene):
-    """(pixel index, channel) of the scene's non-empty oracle with the least dense-simulation work, gates x
-    2^qubits (cornell3d: 1,157 gates on 18 qubits against the representative's 7,034 on 20); built uncached,
-    since a heavy scene has hundreds of oracles."""
+def cheapest_walk(scene):
+    """(pixel index, channel) of the scene's walk oracle (non-empty, more than LIGHT_QUBITS qubits) with the
+    least dense-simulation work, gates x 2^qubits: 1,157 gates on 18 qubits in cornell3d and spheres3d,
+    against representatives of 7,034 and 10,762 gates on 20.  The width bound leaves out spheres3d's 3- and
+    4-qubit oracles (a camera ray that meets the light at once: an H or two and one Toffoli, no walk).  Built
+    uncached: a heavy scene has hundreds of oracles."""
     m = model(scene)
     costs = []
     for i in range(len(m.pixels)):
         for c in range(3):
             qc, _ = oracle_circuit.__wrapped__(scene, i, c)
-            if qc.size():
+            if qc.size() and qc.num_qubits > LIGHT_QUBITS:
                 costs.append((qc.size() << qc.num_qubits, i, c))
     return min(costs)[1:]
 
@@ -181,7 +183,7 @@ PYTHON_PARSERS = SLOW_READERS | {"braket-local"}
 def slow_files(scene, consumer):
     """(pixel index, channel) of the oracles `consumer` reads under -m slow: the sample, except on HEAVY_SCENES
     (every fifth pixel is 16 non-empty files of up to 25,000 gates on 20 qubits there: 0.5-4 minutes each on a
-    pure-Python simulator or reader), where every consumer reads the scene's cheapest non-empty oracle (its
+    pure-Python simulator or reader), where every consumer reads the scene's cheapest walk oracle (its
     representative, 7,000-11,000 gates, is read by one native consumer per class in
     test_representative_on_the_family), and for PYTHON_PARSERS, which read the representative only."""
     return [one_oracle(scene)] if scene in HEAVY_SCENES or consumer in PYTHON_PARSERS else sample(scene)
@@ -189,8 +191,8 @@ def slow_files(scene, consumer):
 
 def one_oracle(scene):
     """(pixel index, channel) of the oracle that stands for the scene where one is read under -m slow, and
-    whose Grover powers are run: the representative (HEAVY_SCENES: the cheapest non-empty oracle)."""
-    return cheapest_nontrivial(scene) if scene in HEAVY_SCENES else (first_nontrivial(scene), 0)
+    whose Grover powers are run: the representative (HEAVY_SCENES: the cheapest walk oracle)."""
+    return cheapest_walk(scene) if scene in HEAVY_SCENES else (first_nontrivial(scene), 0)
 
 
 def slow_powers(consumer):
