@@ -248,10 +248,21 @@ def test_grover_power_on_the_native_consumers(profile, target):
         check(profile, target, consumer, files)
 
 
+# mqt-ddsim on the portable (u3/cx) Q^2 A of the emulated camera oracles: off by 3.4e-12 (cornell3d; Q^1 A
+# 3.8e-13), where Qiskit, Aer, pyqasm, cirq and pytket read the same files within 1e-12 and mqt-core reads
+# the compact Q^2 A within 1.8e-15: the decision diagrams' rounding over the longer gate list
+# (docs/providers.md).  Strict: these cells fail if mqt-core ever reads them within 1e-12.
+DD_ROUNDING = {("portable", t, "mqt-core", s + EMULATED) for t in ("openqasm", "qasm2") for s in HEAVY_SCENES}
+
+
+def grover_cases():
+    return [pytest.param(p, t, c, s, marks=pytest.mark.xfail(strict=True, reason="mqt-ddsim rounding, 3.4e-12"))
+            if (p, t, c, s) in DD_ROUNDING else pytest.param(p, t, c, s)
+            for (p, t), cs in PROFILE_FAMILY.items() for c in cs for s in SCENE_NAMES + EMULATED_NAMES]
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("scene", SCENE_NAMES + EMULATED_NAMES)
-@pytest.mark.parametrize("profile,target,consumer",
-                         [(p, t, c) for (p, t), cs in PROFILE_FAMILY.items() for c in cs])
+@pytest.mark.parametrize("profile,target,consumer,scene", grover_cases())
 def test_grover_powers_on_every_consumer_of_the_family(profile, target, consumer, scene):
     """Q^1 A, Q^2 A (PYTHON_PARSERS: Q^1 A) of the scene's one_oracle."""
     pytest.importorskip(module_of(consumer))
