@@ -23,6 +23,14 @@ class QrmcGroup(click.Group):
             ctx.exit(EXIT_INPUT if isinstance(exc, InputError) else EXIT_FAILURE)
 
 
+# `run` and `render` share it; literal names and default, so the CLI does not import numpy
+# (tests/estimators/test_soundness.py checks the default is DEFAULT_ESTIMATOR)
+ESTIMATOR_OPTION = click.option(
+    "--estimator", type=click.Choice(["chebae", "bae", "fae", "iqae", "mlae", "mc"]), default="chebae",
+    show_default=True, help="chebae: Chebyshev-AE rule on a Bayesian posterior; bae: Bayesian adaptive-k; "
+                            "fae, iqae, mlae; mc: classical Monte Carlo (docs/estimators.md).")
+
+
 @click.group(cls=QrmcGroup, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="qrmc")
 def cli():
@@ -145,10 +153,7 @@ def stats_cmd(folder, as_json):
 @click.option("--mode", type=click.Choice(["exact", "circuit"]), default="exact", show_default=True,
               help="exact: one simulation of A, outcomes of Q^k A drawn from its exact distribution; "
                    "circuit: Q^k A run with shots in Aer, as hardware would.")
-@click.option("--estimator", type=click.Choice(["chebae", "bae", "fae", "iqae", "mlae", "mc"]),
-              default="chebae", show_default=True,
-              help="chebae: Chebyshev-AE rule on a Bayesian posterior; bae: Bayesian adaptive-k; fae, iqae, "
-                   "mlae; mc: classical Monte Carlo (docs/estimators.md).")
+@ESTIMATOR_OPTION
 @click.option("--epsilon", type=OPEN_UNIT, default=None, help="Target half-width of the confidence interval on a.")
 @click.option("--max-oracle-calls", type=POSITIVE_INT, default=None,
               help="Budget of oracle calls per pixel and channel.")
@@ -374,10 +379,7 @@ def reference_cmd(scene, method, samples, bounces, lobe, seed, shift, out_path, 
 @click.option("-o", "--out", "out_dir", type=click.Path(file_okay=False), default=None,
               help="Output folder (default renders/<scene name>/).")
 @click.option("--mode", type=click.Choice(["exact", "circuit"]), default="exact", show_default=True)
-@click.option("--estimator", type=click.Choice(["chebae", "bae", "fae", "iqae", "mlae", "mc"]),
-              default="chebae", show_default=True,
-              help="chebae: Chebyshev-AE rule on a Bayesian posterior; bae: Bayesian adaptive-k; fae, iqae, "
-                   "mlae; mc: classical Monte Carlo (docs/estimators.md).")
+@ESTIMATOR_OPTION
 @click.option("--epsilon", type=OPEN_UNIT, default=0.005, show_default=True, help="Target CI half-width on a.")
 @click.option("--seed", type=NON_NEGATIVE_INT, default=0, show_default=True)
 @click.option("--workers", type=POSITIVE_INT, default=2, show_default=True)

@@ -47,6 +47,7 @@ def sample_paths(model, index: int, paths: int, seed: int = PATH_SEED) -> np.nda
     size = np.asarray(model.scene.size)
     absorbed = absorbed_keys(model, pixel) if model.scene.shift == "trace" else None
     dead = np.zeros(paths, dtype=bool)
+    grave = None
     for i in range(model.steps):
         vox = pos >> f
         cid = model.coin_of[tuple(vox.T)] + 1
@@ -61,7 +62,9 @@ def sample_paths(model, index: int, paths: int, seed: int = PATH_SEED) -> np.nda
         if absorbed is not None:  # trace's absorbing rule: from here on the path stands in Le = 0 air
             dead |= np.isin(state_keys(model, pos, w), absorbed[i])
         pos = np.where(dead[:, None], pos, advance(model, pos, w, surface))
-        vox = np.where(dead[:, None], np.asarray(grave_voxel(model, pixel)) if dead.any() else 0, pos >> f)
+        if dead.any() and grave is None:
+            grave = np.asarray(grave_voxel(model, pixel))  # found once: it scans the whole grid
+        vox = np.where(dead[:, None], grave if grave is not None else 0, pos >> f)
         if np.any((vox < 0) | (vox >= size)):
             raise ValueError(f"a sampled walk from {list(pixel.cell)} left the grid")  # check_walks forbids it
         out[:, i] = vox
