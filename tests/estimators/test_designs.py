@@ -4,10 +4,13 @@ import math
 
 import numpy as np
 import pytest
-from scipy.stats import binom
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.stats import binom, entropy
 
 from qrmc.run.estimators import Budget, ExactSampler, make_estimator
 from qrmc.run.estimators.angles import angle_from_amplitude
+from qrmc.run.estimators.chebyshev import check_circuit, largest_fitting_n
 from qrmc.run.estimators.posterior import GridPosterior
 
 pytestmark = pytest.mark.filterwarnings("error")
@@ -59,9 +62,9 @@ def test_hpd_in_t_is_the_hpd_in_a_mapped_back():
 
 
 def test_chebae_runs_the_largest_circuit_whose_branch_holds_the_interval():
-    # The rule alone: no reserve rounds at n = 1 between the steps.
-    est = make_estimator("chebae", alias_risk=1e-3, reserve=0.0).estimate(ExactSampler(0.3, 7),
-                                                                          Budget(max_oracle_calls=1000))
+    # The rule alone: no slack, no check or reserve rounds between the steps.
+    est = make_estimator("chebae", alias_risk=1e-3, slack=0.0, check=None).estimate(
+        ExactSampler(0.3, 7), Budget(max_oracle_calls=1000))
     ns = [2 * k + 1 for k, _, _ in est.records]
     # Not tied to a growth ratio: some step grows n by less than 2 (IQAE's min_ratio).
     assert any(1 < b / a < 2 for a, b in zip(ns, ns[1:]))
@@ -76,14 +79,73 @@ def test_chebae_runs_the_largest_circuit_whose_branch_holds_the_interval():
         assert not math.floor(m * t_lo) + 1 >= m * t_hi + 2e-2 * m
 
 
+def fits_brute(n, t_lo, t_hi, slack):
+    """Independent model: some branch [b, b+1] of n, widened by slack, holds n·[t_lo, t_hi]."""
+    return any(b - slack <= n * t_lo and n * t_hi <= b + 1 + slack
+               for b in range(math.floor(n * t_lo) - 2, math.floor(n * t_lo) + 3))
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.floats(0, 1), st.floats(1e-5, 0.6), st.integers(1, 5000), st.sampled_from([0.0, 0.05, 0.1, 0.3]))
+def test_largest_fitting_n_is_the_largest_odd_n_whose_widened_branch_holds_the_hull(t_lo, width, cap, slack):
+    t_hi = min(1.0, t_lo + width)
+    n = largest_fitting_n(t_lo, t_hi, cap, slack)
+    assert n % 2 == 1 and (n == 1 or (n <= cap and fits_brute(n, t_lo, t_hi, slack)))
+    assert not any(fits_brute(m, t_lo, t_hi, slack) for m in range(n + 2, cap + 1, 2))
+
+
+def test_slack_lets_the_hull_overrun_the_branch_by_at_most_that_much():
+    est = make_estimator("chebae", check=None, slack=0.1).estimate(ExactSampler(0.5, 3), Budget(max_oracle_calls=3000))
+    ns = [2 * k + 1 for k, _, _ in est.records]
+    overran = 0
+    for i in range(6, len(ns) - 3, max(1, len(ns) // 12)):
+        n, records = ns[i], est.records[:i]
+        lo, hi = dense_hpd(records, 1 - 1e-2, points=50_001)
+        t_lo, t_hi = angle_from_amplitude(lo), angle_from_amplitude(hi)
+        assert fits_brute(n, t_lo + 2e-3 / n, t_hi - 2e-3 / n, 0.1)   # grid-level tolerance
+        overran += not fits_brute(n, t_lo, t_hi, 0.0)
+    assert overran  # at a = 1/2 every branch is centred on the truth: the slack is used
+
+
+def test_check_circuit_tells_the_far_mode_from_the_main_one_best_per_call():
+    # Two modes: n = 1 says a ≈ 0.3, n = 7 is ambiguous between two branches.
+    post = GridPosterior.from_records([(0, 40, 12), (3, 3, 3), (3, 2, 1)])
+    lo, hi = post.hpd_t(0.6)
+    mass, t_alt, _, t_main = post.far_mode(lo, hi, 0.5)
+    assert 1e-3 < mass < 0.5 and not lo - 0.5 * (hi - lo) <= t_alt <= hi + 0.5 * (hi - lo)
+    n = check_circuit(post, lo, hi, 41, threshold=1e-4, gap=0.5)
+
+    def score(m):  # independent: scipy's relative entropy of the two Bernoulli laws
+        p, q = (math.sin(math.pi * m * t / 2) ** 2 for t in (t_main, t_alt))
+        return min(entropy([p, 1 - p], [q, 1 - q]), entropy([q, 1 - q], [p, 1 - p])) / m
+    best = max(range(1, 42, 2), key=score)
+    assert n == best and score(n) > 0
+    assert check_circuit(post, lo, hi, 41, threshold=0.9, gap=0.5) is None
+
+
+def test_far_mode_against_the_weights_summed_by_hand():
+    post = GridPosterior.from_records([(0, 30, 9), (2, 4, 2)])
+    lo, hi = 0.3, 0.4
+    mass, t_alt, share, t_main = post.far_mode(lo, hi, 1.0)
+    far = [(t, w, lg) for t, w, lg in zip(post.t, post.w, post.log) if t < 0.2 or t > 0.5]
+    assert mass == pytest.approx(sum(w for _, w, _ in far), rel=1e-12)
+    assert t_alt == max(far, key=lambda x: x[2])[0]
+    near = [(t, w) for t, w, _ in zip(post.t, post.w, post.log) if 0.2 <= t <= 0.5]
+    assert t_main == pytest.approx(sum(t * w for t, w in near) / sum(w for _, w in near), rel=1e-12)
+
+
 @pytest.mark.parametrize("a, calls", [(0.3, 10_000), (0.5, 1000), (0.01, 100_000)])
 def test_chebae_keeps_its_reserve_of_calls_at_n_1(a, calls):
-    chebae = make_estimator("chebae")
+    chebae = make_estimator("chebae", reserve=0.02)
     est = chebae.estimate(ExactSampler(a, 5), Budget(max_oracle_calls=calls))
     at_one = sum(m for k, m, _ in est.records if k == 0)
     last = max(m * (2 * k + 1) for k, m, _ in est.records)
-    assert chebae.reserve == 0.02 and at_one >= chebae.reserve * est.oracle_calls - last
+    assert at_one >= chebae.reserve * est.oracle_calls - last
     assert sum(m * (2 * k + 1) for k, m, _ in est.records if k > 0) > 0.9 * calls  # not all at n = 1
+    # Each deficit is taken in one round, not one shot at a time: after the first n > 1
+    # (before it the rule itself stays at n = 1), at most one n = 1 round per other round.
+    later = [k for k, _, _ in est.records][next(i for i, (k, _, _) in enumerate(est.records) if k):]
+    assert later.count(0) <= 1 + sum(1 for k in later if k)
 
 
 @pytest.mark.parametrize("seed, calls, broken", [
@@ -91,21 +153,27 @@ def test_chebae_keeps_its_reserve_of_calls_at_n_1(a, calls):
     (180, 10_000, {"alias_risk": 3e-2}),  # the first 8 all read 1
 ])
 def test_chebae_reserve_pulls_back_a_run_settled_on_a_far_alias(seed, calls, broken):
+    # The third pass' design (4 shots a round, no slack, no check rounds), with and without its reserve.
     a = 0.5
+    third = {"shots": 4, "slack": 0.0, "check": None, **broken}
 
     def run(**options):
-        return make_estimator("chebae", **options).estimate(
+        return make_estimator("chebae", **{**third, **options}).estimate(
             ExactSampler(a, np.random.SeedSequence([seed, 20261216])), Budget(max_oracle_calls=calls))
 
-    bad = run(**broken, reserve=0.0)
+    bad = run(reserve=0.0)
     # Confidently wrong, and from the data, not the grid: the dense posterior of the same
     # records excludes a = 1/2 as well.
     assert abs(bad.value - a) > 0.3 and not bad.ci_low <= a <= bad.ci_high
     low, high = dense_hpd(bad.records, 0.975)
     assert not low <= a <= high
-    good = run(**broken)  # the default reserve of 2% of the calls at n = 1
+    good = run(reserve=0.02)
     assert good.ci_low <= a <= good.ci_high
     assert abs(good.value - a) * good.oracle_calls / math.sqrt(a * (1 - a)) <= 20
+    # The check rounds, without any reserve, pull the same runs back too.
+    checked = run(reserve=0.0, check=1e-4, gap=0.5)
+    assert checked.ci_low <= a <= checked.ci_high
+    assert abs(checked.value - a) * checked.oracle_calls / math.sqrt(a * (1 - a)) <= 20
 
 
 @pytest.mark.parametrize("a", [0.0, 1.0])
@@ -133,3 +201,22 @@ def test_iqae_reports_the_posterior_in_its_window_at_half_the_miss_rate():
     t_lo, t_hi = angle_from_amplitude(window.ci_low), angle_from_amplitude(window.ci_high)
     low, high = dense_hpd(est.records, 0.975, t_lo, t_hi)
     assert (est.ci_low, est.ci_high) == pytest.approx((low, high), abs=0.01 * (high - low))
+
+
+@pytest.mark.parametrize("seed", [601, 753])
+def test_chebae_check_rounds_pull_back_runs_the_data_pushed_to_an_alias(seed):
+    # Two of 1,000 seeds at a = 1/2 and 10³ calls on which the default design without its
+    # check rounds ends 949 and 179 σ/N away with an interval that excludes the truth.
+    a, calls = 0.5, 1000
+
+    def run(**options):
+        return make_estimator("chebae", **options).estimate(
+            ExactSampler(a, np.random.SeedSequence([seed, 20261216])), Budget(max_oracle_calls=calls))
+
+    bad = run(check=None)
+    assert abs(bad.value - a) * calls / 0.5 > 100 and not bad.ci_low <= a <= bad.ci_high
+    low, high = dense_hpd(bad.records, 0.975)
+    assert not low <= a <= high   # the data's own posterior, not the grid
+    good = run()
+    assert good.ci_low <= a <= good.ci_high
+    assert abs(good.value - a) * good.oracle_calls / 0.5 <= 20

@@ -5,53 +5,110 @@ Quantum 7, 937) picks, at every step, the highest odd degree n for which the cur
 confidence interval maps into one monotone piece of the measured Chebyshev polynomial
 p = sin²(πnt/2) — any odd n, not one that must grow by a fixed ratio as in IQAE — and
 combines the data of all degrees into the interval.  Here the interval is the
-posterior's 1 − `alias_risk` HPD of all circuits so far (`GridPosterior`), the branch
-test is IQAE's `find_next_k`, `shots` shots are taken per step, and the reported
-value and interval are those of `bae` (posterior mean, HPD at `miss_factor` × the miss
-rate).  It is bae with the rate criterion replaced by ChebAE's rule, so the two can be
-compared on the same seeds.
+posterior's 1 − `alias_risk` HPD of all circuits so far (`GridPosterior`), the piece may
+be overrun by `slack` of a branch on either side (the overrun folds back next to the
+boundary, a near alias the next circuits resolve), `shots` shots are taken per step,
+and the reported value and interval are those of `bae` (posterior mean, HPD at
+`miss_factor` × the miss rate).
 
-`reserve` keeps that fraction of the calls at n = 1, the one circuit without aliases: a
-run whose first dozen coin flips all agree (1 in 2,000 at a = 1/2) otherwise settles on
-a far alias for good, since every later circuit is chosen around it (955 σ/N in 1,000
-seeds at 10³ calls without it; docs/estimators.md).  `jitter` and `risk_floor` are
-variants studied and not kept (same page).
+Check rounds: whenever more than `check` of the posterior lies farther than `gap` hull
+widths outside the hull, the next round instead runs the circuit (n no larger than the
+rule's) that best tells the strongest such mode from the main one, per oracle call.
+Without them a run that the data pushed to an alias settles there for good, since every
+later circuit is chosen around it: a dozen equal coin flips at a = 1/2, or a slow drift
+at a = 1e-4 (docs/estimators.md, fourth pass).
+
+`reserve` keeps that fraction of the calls at n = 1, the one circuit without aliases
+(the third pass' guard against far aliases, now off by default: the check rounds do
+it at a lower price).  `jitter` and `risk_floor` are variants studied and not kept
+(same page).
 """
 from __future__ import annotations
 
 import math
 
+import numpy as np
+from scipy.special import rel_entr
+
+from .angles import prob_one
 from .base import Budget, CircuitLog, Estimate, Estimator, Sampler
 from .iqae import find_next_k
 from .posterior import GridPosterior, posterior_estimate
 
-__all__ = ["ChebyshevAE", "MAX_ROUNDS"]
+__all__ = ["ChebyshevAE", "MAX_ROUNDS", "largest_fitting_n", "check_circuit"]
 
 MAX_ROUNDS = 1_000_000
 GOLDEN = (math.sqrt(5) - 1) / 2
+CHECK_CANDIDATES = 4096  # above this many odd n, check rounds try a geometric subset
+
+
+def largest_fitting_n(t_lo: float, t_hi: float, n_cap: float, slack: float = 0.0) -> int:
+    """Largest odd n <= n_cap with n·[t_lo, t_hi] inside [b − slack, b + 1 + slack] for an integer b (1 if none)."""
+    width = t_hi - t_lo
+    n_max = int(min(n_cap, (1.0 + 2 * slack) / width if width > 0 else math.inf, 2.0**52))
+    n_top = n_max if n_max % 2 == 1 else n_max - 1
+    while n_top >= 3:
+        ns = np.arange(n_top, max(1, n_top - 16384), -2, dtype=float)
+        b = np.floor(ns * t_lo + slack)  # the highest branch whose lower end is within slack
+        fits = ns * t_hi <= b + 1 + slack
+        if fits.any():
+            return int(ns[np.argmax(fits)])
+        n_top = int(ns[-1]) - 2
+    return 1
+
+
+def check_circuit(post: GridPosterior, t_lo: float, t_hi: float, n_top: float, threshold: float,
+                  gap: float, share: float = 1.0) -> int | None:
+    """The n of a check round, or None when at most `threshold` of the mass lies far outside the
+    hull and that mass makes at most `share` of the posterior's second moment.
+
+    Far: more than `gap` hull widths outside [t_lo, t_hi].  The round tests the highest
+    far point against the main mode's mean with the odd n <= n_top that maximises the
+    smaller of the two Bernoulli KL divergences per oracle call, so it gains evidence
+    whichever of the two is true."""
+    mass, t_alt, far_share, t_main = post.far_mode(t_lo, t_hi, gap)
+    if mass <= threshold and far_share <= share:
+        return None
+    top = max(1, int(n_top))
+    if top < 2 * CHECK_CANDIDATES:
+        ns = np.arange(1, top + 1, 2, dtype=float)
+    else:
+        ns = np.unique(np.floor(np.geomspace(1, top, CHECK_CANDIDATES) / 2) * 2 + 1)
+    pm = prob_one((ns - 1) / 2, t_main)
+    pa = prob_one((ns - 1) / 2, t_alt)
+    kl_ma = rel_entr(pm, pa) + rel_entr(1 - pm, 1 - pa)
+    kl_am = rel_entr(pa, pm) + rel_entr(1 - pa, 1 - pm)
+    score = np.minimum(kl_ma, kl_am) / ns
+    best = int(np.argmax(score))
+    return int(ns[best]) if score[best] > 0 else None
 
 
 class ChebyshevAE(Estimator):
-    """Largest odd n whose monotone branch holds the posterior's 1 − alias_risk hull."""
+    """Largest odd n whose monotone branch holds the posterior's 1 − alias_risk hull, with check rounds."""
 
     name = "chebae"
 
-    def __init__(self, shots: int = 4, alias_risk: float = 1e-2, points: int = 1024,
+    def __init__(self, shots: int = 1, alias_risk: float = 1e-2, points: int = 1024,
                  miss_factor: float = 0.5, jitter: float = 0.0, risk_floor: float | None = None,
-                 reserve: float = 0.02):
+                 reserve: float = 0.0, check: float | None = 1e-4, gap: float = 0.5,
+                 slack: float = 0.0, share: float = 0.03):
         if shots < 1 or points < 64 or not 0 < alias_risk < 1 or not 0 < miss_factor <= 1:
             raise ValueError("need shots >= 1, points >= 64, 0 < alias_risk < 1, 0 < miss_factor <= 1")
         if not 0 <= jitter < 1:
             raise ValueError("jitter must lie in [0, 1)")
-        self.shots, self.alias_risk = int(shots), float(alias_risk)
-        self.points, self.miss_factor = int(points), float(miss_factor)
-        self.jitter = float(jitter)
         if risk_floor is not None and not 0 < risk_floor <= alias_risk:
             raise ValueError("risk_floor must lie in (0, alias_risk] (or be None)")
-        self.risk_floor = risk_floor
         if not 0 <= reserve < 1:
             raise ValueError("reserve must lie in [0, 1)")
-        self.reserve = float(reserve)
+        if check is not None and not 0 < check < 1:
+            raise ValueError("check must lie in (0, 1) (or be None: no check rounds)")
+        if not gap >= 0 or not 0 <= slack < 0.5:
+            raise ValueError("need gap >= 0 and 0 <= slack < 0.5")
+        self.shots, self.alias_risk = int(shots), float(alias_risk)
+        self.points, self.miss_factor = int(points), float(miss_factor)
+        self.jitter, self.risk_floor, self.reserve = float(jitter), risk_floor, float(reserve)
+        self.check = None if check is None else float(check)
+        self.gap, self.slack, self.share = float(gap), float(slack), float(share)
 
     def estimate(self, sampler: Sampler, budget: Budget) -> Estimate:
         log = CircuitLog(sampler, budget)
@@ -67,18 +124,25 @@ class ChebyshevAE(Estimator):
                 # An alias taken at n costs an error ~1/n: hold small-n steps stricter.
                 risk = min(risk, self.risk_floor * n_used)
             lo, hi = post.hpd_t(1 - risk)
-            cap = min(left / self.shots, post.max_n())
+            cap = max(min(left / self.shots, post.max_n()), 1.0)
             if self.jitter:
                 # Cap n at a fraction 1 − jitter·u of the largest fitting n, u a golden-ratio
                 # sequence (deterministic), so successive n do not share aliases.
-                top = 2 * find_next_k(0, lo, hi, 1.0, n_cap=max(cap, 1.0)) + 1
+                top = 2 * find_next_k(0, lo, hi, 1.0, n_cap=cap) + 1
                 cap = max(1.0, top * (1 - self.jitter * ((step * GOLDEN) % 1.0)))
-            k = find_next_k(0, lo, hi, 1.0, n_cap=max(cap, 1.0))
-            if k and at_one < self.reserve * (log.oracle_calls + (2 * k + 1) * self.shots):
-                # Keep a fraction of the calls at n = 1, which has no aliases: a run that
-                # settled early on a far alias (a dozen equal coin flips) is pulled back.
-                k = 0
-            shots = log.affordable_shots(k, self.shots)
+            n = largest_fitting_n(lo, hi, cap, self.slack)
+            shots = self.shots
+            checked = None if self.check is None else check_circuit(post, lo, hi, n, self.check, self.gap, self.share)
+            if checked is not None:
+                n = checked
+            elif n > 1 and self.reserve:
+                # Keep a fraction of the calls at n = 1, which has no aliases; the deficit
+                # is taken in one round.
+                short = self.reserve * (log.oracle_calls + n * shots) - at_one
+                if short > 0:
+                    n, shots = 1, max(shots, math.ceil(short))
+            k = (n - 1) // 2
+            shots = log.affordable_shots(k, shots)
             if shots < 1:
                 k, shots = 0, log.affordable_shots(0, self.shots)  # the rest at n = 1
             post.add(k, shots, log.run(k, shots))

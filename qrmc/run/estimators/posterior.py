@@ -142,6 +142,23 @@ class GridPosterior:
         mu = self.w @ self.t
         return float(math.sqrt(max(self.w @ (self.t * self.t) - mu * mu, 0.0)))
 
+    def far_mode(self, t_lo: float, t_hi: float, gap: float) -> tuple[float, float, float, float]:
+        """Of the grid more than `gap` widths of [t_lo, t_hi] outside it: its mass, its highest
+        point (nan when empty) and its share of the posterior's second moment about the rest's
+        mean; and that mean.  The share is what a far mode adds to the squared error of the mean."""
+        width = t_hi - t_lo
+        far = (self.t < t_lo - gap * width) | (self.t > t_hi + gap * width)
+        near = ~far
+        w_near = self.w[near] / self.w[near].sum()
+        t_main = float(w_near @ self.t[near])
+        if not far.any():
+            return 0.0, math.nan, 0.0, t_main
+        index = np.flatnonzero(far)
+        spread = (self.t - t_main) ** 2
+        total = float(self.w @ spread)
+        share = float(self.w[index] @ spread[index]) / total if total > 0 else 0.0
+        return float(self.w[index].sum()), float(self.t[index[np.argmax(self.log[index])]]), share, t_main
+
     def variance(self) -> float:
         mu = self.w @ self.a
         return float(max(self.w @ (self.a * self.a) - mu * mu, 0.0))
