@@ -84,7 +84,7 @@ def qrmc_runs(task) -> dict:
     name, a, kind, value, lo, hi = task
     estimator = from_spec(name)
     budget = Budget(max_oracle_calls=int(value)) if kind == "calls" else Budget(epsilon=value)
-    out = {"errors": [], "calls": [], "covered": [], "widths": [], "info": [], "notes": 0}
+    out = {"errors": [], "calls": [], "covered": [], "widths": [], "info": [], "rounds": [], "notes": 0}
     for seed in range(lo, hi):
         est = estimator.estimate(ExactSampler(a, np.random.SeedSequence([seed, 20261216])), budget)
         out["errors"].append(est.value - a)
@@ -92,6 +92,7 @@ def qrmc_runs(task) -> dict:
         out["covered"].append(est.ci_low <= a <= est.ci_high)
         out["widths"].append(est.half_width)
         out["info"].append(sum(m * (2 * k + 1) ** 2 for k, m, _ in est.records))
+        out["rounds"].append(len(est.records))  # circuits submitted: one job each on a device
         out["notes"] += bool(getattr(est, "notes", ()))
     return out
 
@@ -107,6 +108,9 @@ def merge_point(task, parts) -> dict:
     raw = {key: [x for part in parts for x in part[key]] for key in ("errors", "calls", "covered", "widths")}
     point = summarise(a, raw["errors"], raw["calls"], raw["covered"], raw["widths"])
     point.update({"estimator": name, "a": a, kind: value, "runs_with_notes": sum(p["notes"] for p in parts)})
+    rounds = [x for part in parts for x in part.get("rounds", [])]
+    if rounds:
+        point["mean_rounds"] = float(np.mean(rounds))
     info = np.array([x for part in parts for x in part.get("info", [])], dtype=float)
     if info.size and info.min() > 0:
         # The C an efficient estimator reaches on the circuits the runs chose:

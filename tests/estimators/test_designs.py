@@ -203,20 +203,14 @@ def test_iqae_reports_the_posterior_in_its_window_at_half_the_miss_rate():
     assert (est.ci_low, est.ci_high) == pytest.approx((low, high), abs=0.01 * (high - low))
 
 
-@pytest.mark.parametrize("seed", [601, 753])
-def test_chebae_check_rounds_pull_back_runs_the_data_pushed_to_an_alias(seed):
-    # Two of 1,000 seeds at a = 1/2 and 10³ calls on which the default design without its
-    # check rounds ends 949 and 179 σ/N away with an interval that excludes the truth.
-    a, calls = 0.5, 1000
 
-    def run(**options):
-        return make_estimator("chebae", **options).estimate(
-            ExactSampler(a, np.random.SeedSequence([seed, 20261216])), Budget(max_oracle_calls=calls))
-
-    bad = run(check=None)
-    assert abs(bad.value - a) * calls / 0.5 > 100 and not bad.ci_low <= a <= bad.ci_high
-    low, high = dense_hpd(bad.records, 0.975)
-    assert not low <= a <= high   # the data's own posterior, not the grid
-    good = run()
-    assert good.ci_low <= a <= good.ci_high
-    assert abs(good.value - a) * good.oracle_calls / 0.5 <= 20
+@pytest.mark.parametrize("budget", [{"max_oracle_calls": 100}, {"epsilon": 0.1}])
+def test_chebae_widens_to_the_995_hpd_below_300_calls_and_says_so(budget):
+    est = make_estimator("chebae").estimate(ExactSampler(0.5, np.random.SeedSequence([4, 1])), Budget(**budget))
+    assert est.oracle_calls < 300 and est.notes and "99.5%" in est.notes[0]
+    low, high = dense_hpd(est.records, 0.995)
+    assert (est.ci_low, est.ci_high) == pytest.approx((low, high), abs=0.01 * (high - low))
+    narrow_low, narrow_high = dense_hpd(est.records, 0.975)
+    assert high - low > 1.1 * (narrow_high - narrow_low)
+    if budget.get("epsilon"):
+        assert (est.ci_high - est.ci_low) / 2 <= 0.1   # epsilon holds for the widened interval

@@ -33,7 +33,7 @@ from scipy.special import rel_entr
 from .angles import prob_one
 from .base import Budget, CircuitLog, Estimate, Estimator, Sampler
 from .iqae import find_next_k
-from .posterior import GridPosterior, posterior_estimate
+from .posterior import SMALL_BUDGET, GridPosterior, posterior_estimate, small_budget_note
 
 __all__ = ["ChebyshevAE", "MAX_ROUNDS", "largest_fitting_n", "check_circuit"]
 
@@ -114,6 +114,9 @@ class ChebyshevAE(Estimator):
         log = CircuitLog(sampler, budget)
         post = GridPosterior(self.points)
         level = 1 - budget.alpha * self.miss_factor
+        # Below SMALL_BUDGET calls the 97.5% HPD under-covers at a = 1/2 (0.945 at 10² calls,
+        # 0.932 at epsilon 0.1 near a = 0.3): report, and stop on, the 99.5% one there.
+        small = 1 - budget.alpha / 10
         n_used, at_one = 1, 0
         for step in range(MAX_ROUNDS):
             left = log.remaining()
@@ -149,7 +152,10 @@ class ChebyshevAE(Estimator):
             n_used = max(n_used, 2 * k + 1)
             at_one += shots if k == 0 else 0
             if budget.epsilon is not None:
-                low, high = post.hpd(level)
+                low, high = post.hpd(level if log.oracle_calls >= SMALL_BUDGET else small)
                 if budget.reached((high - low) / 2):
                     break
+        if log.oracle_calls < SMALL_BUDGET:
+            note = small_budget_note(self.name, log.oracle_calls, budget.confidence)
+            return posterior_estimate(post, log, small, self.name, (note,))
         return posterior_estimate(post, log, level, self.name)

@@ -231,7 +231,7 @@ def small_budget_note(name: str, calls: int, confidence: float) -> str:
             f"{confidence:.0%} interval under-covers at such budgets")
 
 
-def posterior_estimate(post: GridPosterior, log, level: float, name: str):
+def posterior_estimate(post: GridPosterior, log, level: float, name: str, notes: tuple[str, ...] = ()):
     """The Estimate a posterior-driven estimator reports: the posterior mean in the HPD at `level`.
 
     Every shot read 0 (or 1): the maximum likelihood, a = 0 (1), is exact there, and a deterministic
@@ -244,4 +244,4 @@ def posterior_estimate(post: GridPosterior, log, level: float, name: str):
         value, low = 0.0, 0.0
     elif ones == shots:
         value, high = 1.0, 1.0
-    return log.result(value, low, high, name)
+    return log.result(value, low, high, name, notes)
