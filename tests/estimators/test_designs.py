@@ -214,3 +214,48 @@ def test_chebae_widens_to_the_995_hpd_below_300_calls_and_says_so(budget):
     assert high - low > 1.1 * (narrow_high - narrow_low)
     if budget.get("epsilon"):
         assert (est.ci_high - est.ci_low) / 2 <= 0.1   # epsilon holds for the widened interval
+
+
+def test_chebae_checks_a_far_mode_by_its_share_of_the_second_moment_not_only_its_mass():
+    # Seed 828 of the sweep at a = 0.01, 10⁴ calls, with slack 0.1: a chain of rare
+    # outcomes leaves the truth a mode of mass < 10⁻⁴ but ~300 σ/N away.  Checking by mass
+    # alone lets the run end there (463 σ/N, interval excluding the truth); the 3% share
+    # of the second moment catches it.
+    a, calls = 0.01, 10_000
+
+    def run(**options):
+        return make_estimator("chebae", slack=0.1, **options).estimate(
+            ExactSampler(a, np.random.SeedSequence([828, 20261216])), Budget(max_oracle_calls=calls))
+
+    bad = run(share=1.0)
+    sigma = math.sqrt(a * (1 - a))
+    assert abs(bad.value - a) * calls / sigma > 300 and not bad.ci_low <= a <= bad.ci_high
+    low, high = dense_hpd(bad.records, 0.975, t_hi=0.2, points=400_001)
+    assert not low <= a <= high   # the data's own posterior, not the grid
+    good = run()
+    assert good.ci_low <= a <= good.ci_high and abs(good.value - a) * calls / sigma <= 20
+
+
+def test_chebae_check_rounds_pull_back_a_run_the_data_pushed_to_an_alias():
+    # Seed 781 of the 1,000-seed sweep at a = 0.9, 10³ calls: without its check rounds the
+    # default design ends 67 σ/N away with an interval that excludes the truth.
+    a, calls = 0.9, 1000
+
+    def run(**options):
+        return make_estimator("chebae", **options).estimate(
+            ExactSampler(a, np.random.SeedSequence([781, 20261216])), Budget(max_oracle_calls=calls))
+
+    sigma = math.sqrt(a * (1 - a))
+    bad = run(check=None)
+    assert abs(bad.value - a) * calls / sigma > 60 and not bad.ci_low <= a <= bad.ci_high
+    low, high = dense_hpd(bad.records, 0.975)
+    assert not low <= a <= high   # the data's own posterior, not the grid
+    good = run()
+    assert good.ci_low <= a <= good.ci_high and abs(good.value - a) * calls / sigma <= 20
+
+
+@pytest.mark.parametrize("options", [{"check": 0.0}, {"check": 1.0}, {"share": 0.0}, {"share": 1.5},
+                                     {"slack": -0.1}, {"slack": 0.5}, {"gap": -1.0}, {"reserve": 1.0}])
+def test_chebae_refuses_options_outside_their_range(options):
+    with pytest.raises(ValueError):
+        make_estimator("chebae", **options)

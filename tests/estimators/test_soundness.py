@@ -168,16 +168,8 @@ def test_sweep_coverage(name, a, budget):
     assert coverage >= 0.95 - 3 * math.sqrt(0.95 * 0.05 / seeds)
 
 
-# The default's one known alias run on these seeds (docs/estimators.md, third pass):
-# seed 395 at a = 1e-4 (and its mirror 1 - 1e-4) with 10⁴ calls errs by 462 σ/N, so C
-# is 15.9 and the interval is narrower than the error there.
-ALIAS_AT = {(1e-4, 10_000), (1 - 1e-4, 10_000)}
-
-
 def sweep_points():
-    return [pytest.param(a, calls, marks=pytest.mark.xfail(strict=True, reason="one far-alias run (462 σ/N)"))
-            if (a, calls) in ALIAS_AT else (a, calls)
-            for calls in (1000, 10_000, 100_000) for a in SWEEP_A]
+    return [(a, calls) for calls in (1000, 10_000, 100_000) for a in SWEEP_A]
 
 
 @pytest.mark.slow
@@ -194,5 +186,8 @@ def test_sweep_default_sound(a, calls):
 @pytest.mark.parametrize("a,calls", sweep_points())
 def test_sweep_default_calibrated(a, calls):
     seeds = 1000 if calls < 100_000 else 100
-    _, c, _, calibration, _, _ = sweep(DEFAULT_ESTIMATOR, a, seeds, salt=20261216, max_oracle_calls=calls)
-    assert 1.4 <= calibration <= 2.7 and c <= 8.0
+    _, c, worst, calibration, _, _ = sweep(DEFAULT_ESTIMATOR, a, seeds, salt=20261216, max_oracle_calls=calls)
+    # The fourth pass (docs/estimators.md), 1,000 seeds at 10³ and 10⁴ calls: hw/RMSE
+    # 1.9-2.2, C 4.5-5.6, worst 13-24 σ/N; the third pass' alias runs (462 σ/N, C 15.9)
+    # fail this.  (At 10⁵ this test takes 100 seeds; seed 217 of 1,000 errs by 45 σ/N.)
+    assert 1.4 <= calibration <= 2.7 and c <= 6.0 and worst <= 25

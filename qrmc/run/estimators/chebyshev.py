@@ -6,14 +6,16 @@ confidence interval maps into one monotone piece of the measured Chebyshev polyn
 p = sin²(πnt/2) — any odd n, not one that must grow by a fixed ratio as in IQAE — and
 combines the data of all degrees into the interval.  Here the interval is the
 posterior's 1 − `alias_risk` HPD of all circuits so far (`GridPosterior`), the piece may
-be overrun by `slack` of a branch on either side (the overrun folds back next to the
-boundary, a near alias the next circuits resolve), `shots` shots are taken per step,
+be overrun by `slack` of a branch on either side (0 by default: the overrun folds back
+next to the boundary, where one rare outcome moves the posterior most), `shots` shots
+are taken per step (1: the smallest steps cost the fewest calls),
 and the reported value and interval are those of `bae` (posterior mean, HPD at
 `miss_factor` × the miss rate).
 
-Check rounds: whenever more than `check` of the posterior lies farther than `gap` hull
-widths outside the hull, the next round instead runs the circuit (n no larger than the
-rule's) that best tells the strongest such mode from the main one, per oracle call.
+Check rounds: whenever more than `check` of the posterior's mass, or more than `share`
+of its second moment, lies farther than `gap` hull widths outside the hull, the next
+round instead runs the circuit (n no larger than the rule's) that best tells the
+strongest such mode from the main one, per oracle call.
 Without them a run that the data pushed to an alias settles there for good, since every
 later circuit is chosen around it: a dozen equal coin flips at a = 1/2, or a slow drift
 at a = 1e-4 (docs/estimators.md, fourth pass).
@@ -102,8 +104,8 @@ class ChebyshevAE(Estimator):
             raise ValueError("reserve must lie in [0, 1)")
         if check is not None and not 0 < check < 1:
             raise ValueError("check must lie in (0, 1) (or be None: no check rounds)")
-        if not gap >= 0 or not 0 <= slack < 0.5:
-            raise ValueError("need gap >= 0 and 0 <= slack < 0.5")
+        if not gap >= 0 or not 0 <= slack < 0.5 or not 0 < share <= 1:
+            raise ValueError("need gap >= 0, 0 <= slack < 0.5 and 0 < share <= 1")
         self.shots, self.alias_risk = int(shots), float(alias_risk)
         self.points, self.miss_factor = int(points), float(miss_factor)
         self.jitter, self.risk_floor, self.reserve = float(jitter), risk_floor, float(reserve)
@@ -114,8 +116,8 @@ class ChebyshevAE(Estimator):
         log = CircuitLog(sampler, budget)
         post = GridPosterior(self.points)
         level = 1 - budget.alpha * self.miss_factor
-        # Below SMALL_BUDGET calls the 97.5% HPD under-covers at a = 1/2 (0.945 at 10² calls,
-        # 0.932 at epsilon 0.1 near a = 0.3): report, and stop on, the 99.5% one there.
+        # Below SMALL_BUDGET calls the 97.5% HPD under-covers (0.945 at 10² calls, a = 1/2;
+        # 0.932 at epsilon 0.1, a = 0.3): report, and stop on, the 99.5% one there.
         small = 1 - budget.alpha / 10
         n_used, at_one = 1, 0
         for step in range(MAX_ROUNDS):
