@@ -10,7 +10,8 @@ from scipy.stats import binom, entropy
 
 from qrmc.run.estimators import Budget, ExactSampler, make_estimator
 from qrmc.run.estimators.angles import angle_from_amplitude
-from qrmc.run.estimators.chebyshev import check_circuit, largest_fitting_n
+from qrmc.run.estimators.angles import largest_fitting_n
+from qrmc.run.estimators.chebyshev import check_circuit
 from qrmc.run.estimators.posterior import GridPosterior
 
 pytestmark = pytest.mark.filterwarnings("error")
@@ -89,8 +90,8 @@ def fits_brute(n, t_lo, t_hi, slack):
 @given(st.floats(0, 1), st.floats(1e-5, 0.6), st.integers(1, 5000), st.sampled_from([0.0, 0.05, 0.1, 0.3]))
 def test_largest_fitting_n_is_the_largest_odd_n_whose_widened_branch_holds_the_hull(t_lo, width, cap, slack):
     t_hi = min(1.0, t_lo + width)
-    n = largest_fitting_n(t_lo, t_hi, cap, slack)
-    assert n % 2 == 1 and (n == 1 or (n <= cap and fits_brute(n, t_lo, t_hi, slack)))
+    n = largest_fitting_n(t_lo, t_hi, cap, slack, n_floor=1)
+    assert n is not None and n % 2 == 1 and n <= max(cap, 1) and fits_brute(n, t_lo, t_hi, slack)
     assert not any(fits_brute(m, t_lo, t_hi, slack) for m in range(n + 2, cap + 1, 2))
 
 

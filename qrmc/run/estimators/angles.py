@@ -12,7 +12,8 @@ import math
 
 import numpy as np
 
-__all__ = ["amplitude_from_angle", "angle_from_amplitude", "folded_phase", "prob_one", "branch_of", "invert_on_branch", "HALF_PI"]
+__all__ = ["amplitude_from_angle", "angle_from_amplitude", "folded_phase", "prob_one", "branch_of", "largest_fitting_n",
+           "invert_on_branch", "HALF_PI"]
 
 HALF_PI = np.pi / 2
 
@@ -46,6 +47,22 @@ def branch_of(n: int, t_lo: float, t_hi: float) -> int | None:
     """Branch b with n·[t_lo, t_hi] ⊂ [b, b+1], or None if the interval straddles one."""
     b = math.floor(n * t_lo)
     return b if n * t_hi <= b + 1 else None
+
+
+def largest_fitting_n(t_lo: float, t_hi: float, n_cap: float, slack: float = 0.0, n_floor: int = 3) -> int | None:
+    """Largest odd n in [n_floor, n_cap] with n·[t_lo, t_hi] inside [b − slack, b + 1 + slack]
+    for an integer b, or None.  Scanned top-down in vectorised chunks."""
+    width = t_hi - t_lo
+    n_max = int(min(n_cap, (1.0 + 2 * slack) / width if width > 0 else math.inf, 2.0**52))
+    n_top = n_max if n_max % 2 == 1 else n_max - 1
+    while n_top >= n_floor:
+        ns = np.arange(n_top, max(n_floor, n_top - 16384) - 1, -2, dtype=float)
+        b = np.floor(ns * t_lo + slack)  # the highest branch whose lower end is within slack
+        fits = ns * t_hi <= b + 1 + slack
+        if fits.any():
+            return int(ns[np.argmax(fits)])
+        n_top = int(ns[-1]) - 2
+    return None
 
 
 def invert_on_branch(n: int, b: int, p_lo: float, p_hi: float) -> tuple[float, float]:

@@ -32,31 +32,15 @@ import math
 import numpy as np
 from scipy.special import rel_entr
 
-from .angles import prob_one
+from .angles import largest_fitting_n, prob_one
 from .base import Budget, CircuitLog, Estimate, Estimator, Sampler
-from .iqae import find_next_k
-from .posterior import SMALL_BUDGET, GridPosterior, posterior_estimate, small_budget_note
+from .posterior import SMALL_BUDGET, GridPosterior, posterior_estimate, small_budget_level, small_budget_note
 
-__all__ = ["ChebyshevAE", "MAX_ROUNDS", "largest_fitting_n", "check_circuit"]
+__all__ = ["ChebyshevAE", "MAX_ROUNDS", "check_circuit"]
 
 MAX_ROUNDS = 1_000_000
 GOLDEN = (math.sqrt(5) - 1) / 2
 CHECK_CANDIDATES = 4096  # above this many odd n, check rounds try a geometric subset
-
-
-def largest_fitting_n(t_lo: float, t_hi: float, n_cap: float, slack: float = 0.0) -> int:
-    """Largest odd n <= n_cap with n·[t_lo, t_hi] inside [b − slack, b + 1 + slack] for an integer b (1 if none)."""
-    width = t_hi - t_lo
-    n_max = int(min(n_cap, (1.0 + 2 * slack) / width if width > 0 else math.inf, 2.0**52))
-    n_top = n_max if n_max % 2 == 1 else n_max - 1
-    while n_top >= 3:
-        ns = np.arange(n_top, max(1, n_top - 16384), -2, dtype=float)
-        b = np.floor(ns * t_lo + slack)  # the highest branch whose lower end is within slack
-        fits = ns * t_hi <= b + 1 + slack
-        if fits.any():
-            return int(ns[np.argmax(fits)])
-        n_top = int(ns[-1]) - 2
-    return 1
 
 
 def check_circuit(post: GridPosterior, t_lo: float, t_hi: float, n_top: float, threshold: float,
@@ -118,7 +102,7 @@ class ChebyshevAE(Estimator):
         level = 1 - budget.alpha * self.miss_factor
         # Below SMALL_BUDGET calls the 97.5% HPD under-covers (0.945 at 10² calls, a = 1/2;
         # 0.932 at epsilon 0.1, a = 0.3): report, and stop on, the 99.5% one there.
-        small = 1 - budget.alpha / 10
+        small = small_budget_level(budget.confidence)
         n_used, at_one = 1, 0
         for step in range(MAX_ROUNDS):
             left = log.remaining()
@@ -133,9 +117,9 @@ class ChebyshevAE(Estimator):
             if self.jitter:
                 # Cap n at a fraction 1 − jitter·u of the largest fitting n, u a golden-ratio
                 # sequence (deterministic), so successive n do not share aliases.
-                top = 2 * find_next_k(0, lo, hi, 1.0, n_cap=cap) + 1
+                top = largest_fitting_n(lo, hi, cap, self.slack) or 1
                 cap = max(1.0, top * (1 - self.jitter * ((step * GOLDEN) % 1.0)))
-            n = largest_fitting_n(lo, hi, cap, self.slack)
+            n = largest_fitting_n(lo, hi, cap, self.slack) or 1  # n = 1 holds any hull
             shots = self.shots
             checked = None if self.check is None else check_circuit(post, lo, hi, n, self.check, self.gap, self.share)
             if checked is not None:

@@ -12,9 +12,7 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
-from .angles import amplitude_from_angle, angle_from_amplitude, branch_of, invert_on_branch
+from .angles import amplitude_from_angle, angle_from_amplitude, branch_of, invert_on_branch, largest_fitting_n
 from .base import Budget, CircuitLog, Estimate, Estimator, Sampler
 from .intervals import clopper_pearson
 from .likelihood import maximize_likelihood
@@ -27,18 +25,8 @@ MAX_ROUNDS = 10_000
 
 def find_next_k(k: int, t_lo: float, t_hi: float, min_ratio: float, n_cap: float) -> int:
     """Largest k' with 2k'+1 >= min_ratio·(2k+1) whose branch holds the interval, else k."""
-    width = t_hi - t_lo
-    n_max = int(min(n_cap, 1.0 / width if width > 0 else math.inf, 2.0**52))
-    n_top = n_max if n_max % 2 == 1 else n_max - 1
-    n_floor = math.ceil(min_ratio * (2 * k + 1))
-    # Scan candidates top-down in vectorised chunks; the first fitting one wins.
-    while n_top >= n_floor:
-        ns = np.arange(n_top, max(n_floor, n_top - 8192) - 1, -2)
-        fits = ns * t_hi <= np.floor(ns * t_lo) + 1
-        if fits.any():
-            return int((ns[np.argmax(fits)] - 1) // 2)
-        n_top = int(ns[-1]) - 2
-    return k
+    n = largest_fitting_n(t_lo, t_hi, n_cap, n_floor=math.ceil(min_ratio * (2 * k + 1)))
+    return k if n is None else (n - 1) // 2
 
 
 class IterativeAE(Estimator):

@@ -17,7 +17,7 @@ from scipy.special import comb
 
 from .angles import HALF_PI, amplitude_from_angle, folded_phase
 
-__all__ = ["GridPosterior", "SMALL_BUDGET", "small_budget_interval", "small_budget_note", "DROP", "POINTS", "PER_BRANCH",
+__all__ = ["GridPosterior", "SMALL_BUDGET", "small_budget_interval", "small_budget_level", "small_budget_note", "DROP", "POINTS", "PER_BRANCH",
            "MAX_POINTS", "posterior_estimate"]
 
 DROP = 20.0       # log-posterior drop that bounds the support (mass e^-20 per point)
@@ -220,14 +220,19 @@ class GridPosterior:
 SMALL_BUDGET = 300  # below this, fixed few-shot schedules (MLAE, FAE) under-cover at a ≈ 1/2
 
 
+def small_budget_level(confidence: float) -> float:
+    """The widened level below SMALL_BUDGET calls: a tenth of the miss rate (99.5% for 95%)."""
+    return 1 - (1 - confidence) / 10
+
+
 def small_budget_interval(log, confidence: float) -> tuple[float, float]:
     """The posterior interval at a tenth of the miss rate: the widening for small budgets."""
-    return GridPosterior.from_records(log.records).hpd(1 - (1 - confidence) / 10)
+    return GridPosterior.from_records(log.records).hpd(small_budget_level(confidence))
 
 
 def small_budget_note(name: str, calls: int, confidence: float) -> str:
     return (f"{name}: only {calls} oracle calls (< {SMALL_BUDGET}); interval widened to the "
-            f"{1 - (1 - confidence) / 10:.1%} posterior level, since this schedule's "
+            f"{small_budget_level(confidence):.1%} posterior level, since this schedule's "
             f"{confidence:.0%} interval under-covers at such budgets")
 
 
