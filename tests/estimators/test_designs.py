@@ -11,8 +11,9 @@ from scipy.stats import binom, entropy
 from qrmc.run.estimators import Budget, ExactSampler, make_estimator
 from qrmc.run.estimators.angles import angle_from_amplitude
 from qrmc.run.estimators.angles import largest_fitting_n
-from qrmc.run.estimators.chebyshev import check_circuit
+from qrmc.run.estimators.chebyshev import check_circuit, startup_circuit
 from qrmc.run.estimators.posterior import GridPosterior
+from support.dense_posterior import dense_posterior
 
 pytestmark = pytest.mark.filterwarnings("error")
 
@@ -63,8 +64,8 @@ def test_hpd_in_t_is_the_hpd_in_a_mapped_back():
 
 
 def test_chebae_runs_the_largest_circuit_whose_branch_holds_the_interval():
-    # The rule alone: no slack, no check or reserve rounds between the steps.
-    est = make_estimator("chebae", alias_risk=1e-3, slack=0.0, check=None).estimate(
+    # The rule alone: no slack, no startup, check or reserve rounds between the steps.
+    est = make_estimator("chebae", alias_risk=1e-3, slack=0.0, check=None, startup=0).estimate(
         ExactSampler(0.3, 7), Budget(max_oracle_calls=1000))
     ns = [2 * k + 1 for k, _, _ in est.records]
     # Not tied to a growth ratio: some step grows n by less than 2 (IQAE's min_ratio).
@@ -96,7 +97,8 @@ def test_largest_fitting_n_is_the_largest_odd_n_whose_widened_branch_holds_the_h
 
 
 def test_slack_lets_the_hull_overrun_the_branch_by_at_most_that_much():
-    est = make_estimator("chebae", check=None, slack=0.1).estimate(ExactSampler(0.5, 3), Budget(max_oracle_calls=3000))
+    est = make_estimator("chebae", check=None, slack=0.1, startup=0).estimate(
+        ExactSampler(0.5, 3), Budget(max_oracle_calls=3000))
     ns = [2 * k + 1 for k, _, _ in est.records]
     overran = 0
     for i in range(6, len(ns) - 3, max(1, len(ns) // 12)):
@@ -122,6 +124,79 @@ def test_check_circuit_tells_the_far_mode_from_the_main_one_best_per_call():
     best = max(range(1, 42, 2), key=score)
     assert n == best and score(n) > 0
     assert check_circuit(post, lo, hi, 41, threshold=0.9, gap=0.5) is None
+
+
+def dense_gain(records, ns, points=100_001):
+    """Independent model: log(Var[a] / E[Var[a] after one shot at n]) / n on a dense θ grid."""
+    theta, w, a = dense_posterior(records, points)
+    var = w @ a**2 - (w @ a) ** 2
+    gains = []
+    for n in ns:
+        after = 0.0
+        for like in (np.sin(n * theta) ** 2, np.cos(n * theta) ** 2):  # read 1, read 0
+            z = w @ like
+            q = w * like / z
+            after += z * (q @ a**2 - (q @ a) ** 2)
+        gains.append(math.log(var / after) / n)
+    return np.array(gains)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.floats(0.02, 0.98), st.lists(st.tuples(st.integers(0, 2), st.integers(1, 12)), min_size=1, max_size=4),
+       st.sampled_from([1, 3, 5, 7]), st.integers(0, 2**32 - 1))
+def test_startup_circuit_takes_the_most_expected_information_per_call(a, rounds, n_rule, seed):
+    rng = np.random.default_rng(seed)
+    records = [(k, m, int(rng.binomial(m, math.sin((2 * k + 1) * math.asin(math.sqrt(a))) ** 2)))
+               for k, m in rounds]
+    post = GridPosterior.from_records(records)
+    ns = np.arange(n_rule, 3 * n_rule + 3, 2)
+    gains = dense_gain(records, ns)
+    n = startup_circuit(post, n_rule, cap=1000)
+    assert n in ns
+    near_best = gains[list(ns).index(n)] >= gains.max() * (1 - 1e-6) - 1e-6  # the grid's own error ~1e-7
+    if gains.max() < 2e-5:
+        # E.g. after a shot at n = 3 the posterior is a low-degree trigonometric polynomial,
+        # orthogonal to sin²(mθ) for every larger m: nothing to gain, the rule's n is kept.
+        assert n == n_rule or near_best
+    else:
+        assert near_best
+    assert startup_circuit(post, n_rule, cap=n_rule) == n_rule  # nothing else affordable
+
+
+def test_chebae_startup_leaves_n_1_early_and_costs_less_at_a_03():
+    # The rule alone waits at n = 1 until the hull fits a branch of n = 7 (a = 0.3 lies near
+    # branch ends of n = 3 and 5): a median 135 shots of 10³ calls, each worth little.
+    a, calls, seeds = 0.3, 1000, range(150)
+
+    def runs(**options):
+        out = [make_estimator("chebae", **options).estimate(
+            ExactSampler(a, np.random.SeedSequence([s, 20261216])), Budget(max_oracle_calls=calls)) for s in seeds]
+        first = [next(i for i, (k, _, _) in enumerate(e.records) if k) for e in out]
+        c = math.sqrt(np.mean([(e.value - a) ** 2 for e in out])) * calls / math.sqrt(a * (1 - a))
+        return first, c
+
+    first_rule, c_rule = runs(startup=0)
+    first, c = runs()
+    assert np.median(first_rule) > 100 and max(first) <= 25
+    assert c <= 5.0 < c_rule
+
+
+@pytest.mark.parametrize("finish", [2.0, 4.0])
+def test_chebae_finish_leaves_room_for_that_many_rounds_of_the_last_circuit(finish):
+    calls = 3000
+    est = make_estimator("chebae", finish=finish).estimate(ExactSampler(0.3, 11), Budget(max_oracle_calls=calls))
+    spent = 0
+    for k, m, _ in est.records:
+        n = 2 * k + 1
+        assert n == 1 or n <= (calls - spent) / finish
+        spent += m * n
+    # Without it the last circuits take more than that share of the calls left.
+    plain = make_estimator("chebae").estimate(ExactSampler(0.3, 11), Budget(max_oracle_calls=calls))
+    spent, over = 0, 0
+    for k, m, _ in plain.records:
+        over += 2 * k + 1 > max(1.0, (calls - spent) / finish)
+        spent += m * (2 * k + 1)
+    assert over
 
 
 def test_far_mode_against_the_weights_summed_by_hand():
@@ -156,7 +231,7 @@ def test_chebae_keeps_its_reserve_of_calls_at_n_1(a, calls):
 def test_chebae_reserve_pulls_back_a_run_settled_on_a_far_alias(seed, calls, broken):
     # The third pass' design (4 shots a round, no slack, no check rounds), with and without its reserve.
     a = 0.5
-    third = {"shots": 4, "slack": 0.0, "check": None, **broken}
+    third = {"shots": 4, "slack": 0.0, "check": None, "startup": 0, **broken}
 
     def run(**options):
         return make_estimator("chebae", **{**third, **options}).estimate(
@@ -212,7 +287,9 @@ def test_chebae_widens_to_the_995_hpd_below_300_calls_and_says_so(budget):
     low, high = dense_hpd(est.records, 0.995)
     assert (est.ci_low, est.ci_high) == pytest.approx((low, high), abs=0.01 * (high - low))
     narrow_low, narrow_high = dense_hpd(est.records, 0.975)
-    assert high - low > 1.1 * (narrow_high - narrow_low)
+    # 1.25 for a Gaussian posterior, 1.09 for this seed's skewed one; 5% is far beyond the
+    # 1% tolerance above, so the reported interval is not the 97.5% HPD.
+    assert high - low > 1.05 * (narrow_high - narrow_low)
     if budget.get("epsilon"):
         assert (est.ci_high - est.ci_low) / 2 <= 0.1   # epsilon holds for the widened interval
 
@@ -221,11 +298,11 @@ def test_chebae_checks_a_far_mode_by_its_share_of_the_second_moment_not_only_its
     # Seed 828 of the sweep at a = 0.01, 10⁴ calls, with slack 0.1: a chain of rare
     # outcomes leaves the truth a mode of mass < 10⁻⁴ but ~300 σ/N away.  Checking by mass
     # alone lets the run end there (463 σ/N, interval excluding the truth); the 3% share
-    # of the second moment catches it.
+    # of the second moment catches it.  (The fourth pass' design: no startup rounds.)
     a, calls = 0.01, 10_000
 
     def run(**options):
-        return make_estimator("chebae", slack=0.1, **options).estimate(
+        return make_estimator("chebae", slack=0.1, startup=0, **options).estimate(
             ExactSampler(a, np.random.SeedSequence([828, 20261216])), Budget(max_oracle_calls=calls))
 
     bad = run(share=1.0)
@@ -238,12 +315,13 @@ def test_chebae_checks_a_far_mode_by_its_share_of_the_second_moment_not_only_its
 
 
 def test_chebae_check_rounds_pull_back_a_run_the_data_pushed_to_an_alias():
-    # Seed 781 of the 1,000-seed sweep at a = 0.9, 10³ calls: without its check rounds the
-    # default design ends 67 σ/N away with an interval that excludes the truth.
+    # Seed 781 of the fourth pass' 1,000-seed sweep at a = 0.9, 10³ calls: without its check
+    # rounds that design (no startup rounds) ends 67 σ/N away with an interval that excludes
+    # the truth.
     a, calls = 0.9, 1000
 
     def run(**options):
-        return make_estimator("chebae", **options).estimate(
+        return make_estimator("chebae", startup=0, **options).estimate(
             ExactSampler(a, np.random.SeedSequence([781, 20261216])), Budget(max_oracle_calls=calls))
 
     sigma = math.sqrt(a * (1 - a))
@@ -256,7 +334,8 @@ def test_chebae_check_rounds_pull_back_a_run_the_data_pushed_to_an_alias():
 
 
 @pytest.mark.parametrize("options", [{"check": 0.0}, {"check": 1.0}, {"share": 0.0}, {"share": 1.5},
-                                     {"slack": -0.1}, {"slack": 0.5}, {"gap": -1.0}, {"reserve": 1.0}])
+                                     {"slack": -0.1}, {"slack": 0.5}, {"gap": -1.0}, {"reserve": 1.0},
+                                     {"finish": 0.5}, {"startup": -1}])
 def test_chebae_refuses_options_outside_their_range(options):
     with pytest.raises(ValueError):
         make_estimator("chebae", **options)

@@ -20,6 +20,12 @@ Without them a run that the data pushed to an alias settles there for good, sinc
 later circuit is chosen around it: a dozen equal coin flips at a = 1/2, or a slow drift
 at a = 1e-4 (docs/estimators.md, fourth pass).
 
+Startup rounds: while the rule's n is at most `startup` (15), the round runs instead the
+n in [n, 3n + 2] with the most expected information per call (`startup_circuit`), since
+the rule alone waits at n = 1 for hundreds of shots where a branch end of n = 3 and 5
+lies near the truth (a = 0.3: a median 135 of 10³ calls).
+
+`finish` > 1 caps every circuit at the calls left / `finish` (studied, not kept: it costs C).
 `reserve` keeps that fraction of the calls at n = 1, the one circuit without aliases
 (the third pass' guard against far aliases, now off by default: the check rounds do
 it at a lower price).  `jitter` and `risk_floor` are variants studied and not kept
@@ -36,7 +42,7 @@ from .angles import largest_fitting_n, prob_one
 from .base import Budget, CircuitLog, Estimate, Estimator, Sampler
 from .posterior import SMALL_BUDGET, GridPosterior, posterior_estimate, small_budget_level, small_budget_note
 
-__all__ = ["ChebyshevAE", "MAX_ROUNDS", "check_circuit"]
+__all__ = ["ChebyshevAE", "MAX_ROUNDS", "check_circuit", "startup_circuit"]
 
 MAX_ROUNDS = 1_000_000
 GOLDEN = (math.sqrt(5) - 1) / 2
@@ -69,6 +75,25 @@ def check_circuit(post: GridPosterior, t_lo: float, t_hi: float, n_top: float, t
     return int(ns[best]) if score[best] > 0 else None
 
 
+def startup_circuit(post: GridPosterior, n_rule: int, cap: float, shots: int = 1) -> int:
+    """The odd n in [n_rule, 3·n_rule + 2] (and <= cap) with the largest expected information
+    per oracle call, log(Var[a] / E[Var[a] after a round of `shots` shots]) / n.
+
+    While the hull is wide the branch rule waits at small n for a long time: at a = 0.3 its
+    first n above 1 is mostly 7 (t = 0.37 lies near a branch end of n = 3 and of n = 5),
+    after a median 135 shots at n = 1 (150 seeds, 10³ calls).  A slightly larger circuit
+    that straddles a branch end only leaves a near alias, which the next shots tell apart."""
+    ns = np.arange(n_rule, int(min(3 * n_rule + 2, cap)) + 1, 2, dtype=float)
+    var = post.variance()
+    if ns.size < 2 or not var > 0:
+        return n_rule
+    after = np.clip(post.expected_variance_shots(ns, shots), var * 1e-12, var)
+    gain = np.log(var / after) / ns
+    # No candidate informative (gains at the grid's discretisation level, ~1e-7): keep the
+    # rule's n, the cheapest.
+    return int(ns[int(np.argmax(gain))]) if gain.max() > 1e-5 else n_rule
+
+
 class ChebyshevAE(Estimator):
     """Largest odd n whose monotone branch holds the posterior's 1 − alias_risk hull, with check rounds."""
 
@@ -77,7 +102,8 @@ class ChebyshevAE(Estimator):
     def __init__(self, shots: int = 1, alias_risk: float = 1e-2, points: int = 1024,
                  miss_factor: float = 0.5, jitter: float = 0.0, risk_floor: float | None = None,
                  reserve: float = 0.0, check: float | None = 1e-4, gap: float = 0.5,
-                 slack: float = 0.0, share: float = 0.03):
+                 slack: float = 0.0, share: float = 0.03, finish: float = 1.0,
+                 startup: int = 15):
         if shots < 1 or points < 64 or not 0 < alias_risk < 1 or not 0 < miss_factor <= 1:
             raise ValueError("need shots >= 1, points >= 64, 0 < alias_risk < 1, 0 < miss_factor <= 1")
         if not 0 <= jitter < 1:
@@ -90,11 +116,17 @@ class ChebyshevAE(Estimator):
             raise ValueError("check must lie in (0, 1) (or be None: no check rounds)")
         if not gap >= 0 or not 0 <= slack < 0.5 or not 0 < share <= 1:
             raise ValueError("need gap >= 0, 0 <= slack < 0.5 and 0 < share <= 1")
+        if not finish >= 1:
+            raise ValueError("finish must be >= 1")
         self.shots, self.alias_risk = int(shots), float(alias_risk)
         self.points, self.miss_factor = int(points), float(miss_factor)
         self.jitter, self.risk_floor, self.reserve = float(jitter), risk_floor, float(reserve)
         self.check = None if check is None else float(check)
         self.gap, self.slack, self.share = float(gap), float(slack), float(share)
+        self.finish = float(finish)
+        if not startup >= 0:
+            raise ValueError("startup must be >= 0")
+        self.startup = int(startup)
 
     def estimate(self, sampler: Sampler, budget: Budget) -> Estimate:
         log = CircuitLog(sampler, budget)
@@ -113,13 +145,17 @@ class ChebyshevAE(Estimator):
                 # An alias taken at n costs an error ~1/n: hold small-n steps stricter.
                 risk = min(risk, self.risk_floor * n_used)
             lo, hi = post.hpd_t(1 - risk)
-            cap = max(min(left / self.shots, post.max_n()), 1.0)
+            # finish > 1: leave room for that many rounds of the last circuit, so one
+            # rare outcome at the end can still be corrected.
+            cap = max(min(left / (self.shots * self.finish), post.max_n()), 1.0)
             if self.jitter:
                 # Cap n at a fraction 1 − jitter·u of the largest fitting n, u a golden-ratio
                 # sequence (deterministic), so successive n do not share aliases.
                 top = largest_fitting_n(lo, hi, cap, self.slack) or 1
                 cap = max(1.0, top * (1 - self.jitter * ((step * GOLDEN) % 1.0)))
             n = largest_fitting_n(lo, hi, cap, self.slack) or 1  # n = 1 holds any hull
+            if n <= self.startup:
+                n = startup_circuit(post, n, cap, self.shots)
             shots = self.shots
             checked = None if self.check is None else check_circuit(post, lo, hi, n, self.check, self.gap, self.share)
             if checked is not None:
