@@ -8,7 +8,7 @@ import sys
 import click
 
 from qrmc import __version__
-from .cli_types import NON_NEGATIVE_INT, OPEN_UNIT, POSITIVE_INT
+from .cli_types import KEY_VALUE, NON_NEGATIVE_INT, OPEN_UNIT, POSITIVE_INT
 from .errors import EXIT_FAILURE, EXIT_INPUT, InputError, QrmcError
 
 __all__ = ["main", "cli"]
@@ -29,6 +29,19 @@ ESTIMATOR_OPTION = click.option(
     "--estimator", type=click.Choice(["chebae", "bae", "fae", "iqae", "mlae", "mc"]), default="chebae",
     show_default=True, help="chebae: Chebyshev-AE rule on a Bayesian posterior; bae: Bayesian adaptive-k; "
                             "fae, iqae, mlae; mc: classical Monte Carlo (docs/estimators.md).")
+ESTIMATOR_OPTIONS_OPTION = click.option(
+    "--estimator-option", "estimator_options", type=KEY_VALUE, multiple=True, metavar="KEY=VALUE",
+    help="An option of the estimator, repeatable: e.g. shots=4 (chebae: 4 shots a round, fewer circuit "
+         "runs) or interval=wilson (mc); the options and their ranges are in docs/estimators.md.")
+
+
+def options_tuple(pairs) -> tuple:
+    """--estimator-option pairs as RunSettings wants them; a key given twice is an error."""
+    keys = [k for k, _ in pairs]
+    twice = sorted({k for k in keys if keys.count(k) > 1})
+    if twice:
+        raise InputError(f"given more than once: {', '.join(twice)}", field="--estimator-option")
+    return tuple(sorted(pairs))
 
 
 @click.group(cls=QrmcGroup, context_settings={"help_option_names": ["-h", "--help"]})
@@ -154,6 +167,7 @@ def stats_cmd(folder, as_json):
               help="exact: one simulation of A, outcomes of Q^k A drawn from its exact distribution; "
                    "circuit: Q^k A run with shots in Aer, as hardware would.")
 @ESTIMATOR_OPTION
+@ESTIMATOR_OPTIONS_OPTION
 @click.option("--epsilon", type=OPEN_UNIT, default=None, help="Target half-width of the confidence interval on a.")
 @click.option("--max-oracle-calls", type=POSITIVE_INT, default=None,
               help="Budget of oracle calls per pixel and channel.")
@@ -183,8 +197,9 @@ def stats_cmd(folder, as_json):
               help="Run QASM files whose sha256 differs from the manifest's (recorded in run.json).")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
-def run_cmd(folder, mode, estimator, epsilon, max_oracle_calls, confidence, seed, noise, from_scratch, workers,
-            backend, device, executor, scheduler, out_dir, fresh, accept_edited, as_json, quiet):
+def run_cmd(folder, mode, estimator, estimator_options, epsilon, max_oracle_calls, confidence, seed, noise,
+            from_scratch, workers, backend, device, executor, scheduler, out_dir, fresh, accept_edited, as_json,
+            quiet):
     """Simulate every oracle in FOLDER (a `qrmc compile` output) and estimate every pixel.
 
     Writes results.jsonl (one line per pixel and channel, appended as each finishes: a rerun resumes),
@@ -194,6 +209,7 @@ def run_cmd(folder, mode, estimator, epsilon, max_oracle_calls, confidence, seed
     Example:
       qrmc run qasm_out/room2d --estimator iqae --epsilon 0.005 --workers 2
       qrmc run qasm_out/room2d --mode circuit --epsilon 0.01 --workers 2
+      qrmc run qasm_out/room2d --mode circuit --estimator-option shots=4
       qrmc run qasm_out/room2d --backend ddsim
       qrmc run qasm_out/room2d --executor dask --scheduler tcp://10.0.0.5:8786
     """
@@ -205,7 +221,7 @@ def run_cmd(folder, mode, estimator, epsilon, max_oracle_calls, confidence, seed
         epsilon = 0.01
     settings = RunSettings(mode=mode, estimator=estimator, epsilon=epsilon, max_oracle_calls=max_oracle_calls,
                            confidence=confidence, seed=seed, noise=noise, reuse_states=not from_scratch,
-                           backend=backend, device=device)
+                           backend=backend, device=device, estimator_options=options_tuple(estimator_options))
     check_settings(settings)
     bar = TqdmProgress("estimating", enabled=not quiet and not as_json)
     try:
@@ -380,6 +396,7 @@ def reference_cmd(scene, method, samples, bounces, lobe, seed, shift, out_path, 
               help="Output folder (default renders/<scene name>/).")
 @click.option("--mode", type=click.Choice(["exact", "circuit"]), default="exact", show_default=True)
 @ESTIMATOR_OPTION
+@ESTIMATOR_OPTIONS_OPTION
 @click.option("--epsilon", type=OPEN_UNIT, default=0.005, show_default=True, help="Target CI half-width on a.")
 @click.option("--seed", type=NON_NEGATIVE_INT, default=0, show_default=True)
 @click.option("--workers", type=POSITIVE_INT, default=2, show_default=True)
@@ -394,8 +411,8 @@ def reference_cmd(scene, method, samples, bounces, lobe, seed, shift, out_path, 
 @click.option("--evaluation", type=click.Choice(["quantum", "emulated"]), default=None,
               help="Camera scenes: full quantum walk or emulated sampled paths (default: by size).")
 @click.option("--paths", type=int, default=None, help="Emulated evaluation: sampled paths per hit (default 32).")
-def render_cmd(scene, out_dir, mode, estimator, epsilon, seed, workers, fresh, shift, walk, as_json, quiet,
-               evaluation, paths):
+def render_cmd(scene, out_dir, mode, estimator, estimator_options, epsilon, seed, workers, fresh, shift, walk,
+               as_json, quiet, evaluation, paths):
     """Compile, simulate, estimate and picture SCENE, with its error against the exact reference.
 
     \b
@@ -409,7 +426,8 @@ def render_cmd(scene, out_dir, mode, estimator, epsilon, seed, workers, fresh, s
 
     from .run.preflight import check_settings
 
-    settings = RunSettings(mode=mode, estimator=estimator, epsilon=epsilon, seed=seed)
+    settings = RunSettings(mode=mode, estimator=estimator, epsilon=epsilon, seed=seed,
+                           estimator_options=options_tuple(estimator_options))
     check_settings(settings)  # before the compile: bad options cost no work
     bars = [TqdmProgress(d, enabled=not quiet and not as_json) for d in ("compiling", "estimating")]
     try:

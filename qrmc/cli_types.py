@@ -6,7 +6,7 @@ import math
 
 import click
 
-__all__ = ["OPEN_UNIT", "POSITIVE_INT", "NON_NEGATIVE_INT", "OpenUnitFloat"]
+__all__ = ["OPEN_UNIT", "POSITIVE_INT", "NON_NEGATIVE_INT", "OpenUnitFloat", "KEY_VALUE", "KeyValue"]
 
 
 class OpenUnitFloat(click.ParamType):
@@ -27,6 +27,38 @@ class OpenUnitFloat(click.ParamType):
         return x
 
 
+class KeyValue(click.ParamType):
+    """KEY=VALUE, VALUE read as an int, a finite float, null/none, true/false, or else a string."""
+
+    name = "key=value"
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, tuple):
+            return value
+        key, sep, text = str(value).partition("=")
+        key = key.strip()
+        if not sep or not key.isidentifier():
+            self.fail(f"{value!r} is not KEY=VALUE with KEY a name (e.g. shots=4)", param, ctx)
+        text = text.strip()
+        low = text.lower()
+        if low in ("null", "none"):
+            return key, None
+        if low in ("true", "false"):
+            return key, low == "true"
+        try:
+            return key, int(text)
+        except ValueError:
+            pass
+        try:
+            x = float(text)
+        except ValueError:
+            return key, text
+        if not math.isfinite(x):
+            self.fail(f"{value!r}: the value must be finite", param, ctx)
+        return key, x
+
+
 OPEN_UNIT = OpenUnitFloat()
+KEY_VALUE = KeyValue()
 POSITIVE_INT = click.IntRange(min=1)
 NON_NEGATIVE_INT = click.IntRange(min=0)

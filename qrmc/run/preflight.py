@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 import math
 import os
 
@@ -12,7 +13,7 @@ from .lock import LOCK_NAME
 from .results import RESULTS_NAME, SETTINGS_NAME
 from .samplers import MODES
 
-__all__ = ["check_settings", "check_workers", "check_results_folder", "parse_oracles", "load_noise",
+__all__ = ["check_settings", "check_estimator_options", "check_workers", "check_results_folder", "parse_oracles", "load_noise",
            "MAX_MC_SHOTS", "WRITTEN_NAMES"]
 
 # Monte Carlo needs about (z / 2 epsilon)^2 shots for a half-width epsilon at a = 1/2: beyond 10^12
@@ -46,6 +47,34 @@ def check_workers(workers) -> int:
     return workers
 
 
+def check_estimator_options(name: str, options) -> None:
+    """Each (key, value) a constructor option of the estimator, of its default's type, in range."""
+    field = "--estimator-option"
+    if not isinstance(options, tuple) or not all(isinstance(o, tuple) and len(o) == 2 and isinstance(o[0], str)
+                                                 for o in options):
+        raise InputError(f"expected (name, value) pairs, got {options!r}", field=field)
+    params = {k: p for k, p in inspect.signature(ESTIMATORS[name].__init__).parameters.items() if k != "self"}
+    for key, value in options:
+        if key not in params:
+            raise InputError(f"{name} has no option {key!r}; its options: {', '.join(params)}", field=field)
+        default = params[key].default
+        kind = type(default)
+        if kind is bool and not isinstance(value, bool) or kind is int and not _int(value) \
+                or kind is str and not isinstance(value, str) \
+                or kind is float and not (value is None or _real(value) and math.isfinite(value)):
+            raise InputError(f"{name} option {key}: expected {kind.__name__} like its default {default!r}, "
+                             f"got {value!r}", field=field)
+    try:
+        ESTIMATORS[name](**dict(options))
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"{name} refuses {', '.join(f'{k}={v!r}' for k, v in options)}: {exc}", field=field) \
+            from None
+
+
+def _int(x) -> bool:
+    return isinstance(x, int) and not isinstance(x, bool)
+
+
 def check_settings(settings) -> None:
     """Every RunSettings field, each problem an InputError naming the option."""
     if settings.mode not in MODES:
@@ -53,6 +82,7 @@ def check_settings(settings) -> None:
     if settings.estimator not in ESTIMATORS:
         raise InputError(f"unknown estimator {settings.estimator!r}; expected one of {', '.join(sorted(ESTIMATORS))}",
                          field="--estimator")
+    check_estimator_options(settings.estimator, settings.estimator_options)
     eps, calls, conf = settings.epsilon, settings.max_oracle_calls, settings.confidence
     if eps is None and calls is None:
         raise InputError("set --epsilon, --max-oracle-calls or both", field="--epsilon")

@@ -46,6 +46,8 @@ def verify_record(rec: dict, entry, settings: dict) -> str | None:
         return "made from another version of the file"
     if rec.get("mode") != settings.get("mode") or rec.get("estimator") != settings.get("estimator"):
         return "made with another mode or estimator"
+    if rec.get("estimator_options", {}) != settings.get("estimator_options", {}):
+        return "made with other estimator options"
     circuits = rec.get("records")
     if not isinstance(circuits, list) or not circuits or not all(
             isinstance(r, list) and len(r) == 3 and all(map(_int, r)) and r[0] >= 0 and r[1] >= 1

@@ -36,9 +36,15 @@ class RunSettings:
     reuse_states: bool = True  # circuit mode, noiseless: continue Q^k A from the kept Q^j A state
     backend: str = "auto"  # aer | ddsim | auto (qrmc.run.simulators.choice: by qubit count)
     device: str = "auto"  # Aer's device: auto | cpu | gpu
+    estimator_options: tuple = ()  # sorted (name, value) pairs for the estimator's constructor
 
     def to_dict(self) -> dict:
-        return dict(self.__dict__)
+        doc = dict(self.__dict__)
+        # Absent when empty, so run.json files of runs before the option still resume.
+        options = doc.pop("estimator_options")
+        if options:
+            doc["estimator_options"] = dict(options)
+        return doc
 
 
 @dataclass(frozen=True)
@@ -119,7 +125,7 @@ def _estimate_group(group, settings, oracle):
             sampler = ExactSampler(exact_a, stream)
         else:
             sampler = CircuitSampler(circuits, stream)
-        est = make_estimator(settings.estimator).estimate(sampler, budget)
+        est = make_estimator(settings.estimator, **dict(settings.estimator_options)).estimate(sampler, budget)
         scale, off = entry.value_scale, entry.value_offset
         out.append({
             "file": entry.file, "pixel": list(entry.pixel), "channel": entry.channel, "sha256": entry.sha256,
@@ -128,6 +134,7 @@ def _estimate_group(group, settings, oracle):
             "exact_a": exact_a, "exact_value": None if exact_a is None else off + scale * exact_a,
             "oracle_calls": est.oracle_calls, "wall_seconds": time.perf_counter() - t1 + setup / len(group),
             "mode": settings.mode, "estimator": settings.estimator, "records": [list(r) for r in est.records],
+            **({"estimator_options": dict(settings.estimator_options)} if settings.estimator_options else {}),
             "notes": list(est.notes),
             "backend": backend,
         })
