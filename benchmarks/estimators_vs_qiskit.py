@@ -13,6 +13,8 @@ For every estimator, amplitude a and budget (max_oracle_calls N, or epsilon) it 
 - C = RMSE·N/sqrt(a(1−a)) with N the mean true oracle calls Σ shots·(2k+1);
 - worst: the largest |error|·N/sqrt(a(1−a)) over the seeds (alias tails);
 - calibration: mean half-width / RMSE (1.96 for a calibrated 95% interval).
+- ±C: the standard error of C (delta method on the mean squared error);
+- >20: runs whose |error|·N/sqrt(a(1−a)) exceeds 20 (each run's own N).
 With `--qiskit` (needs the `bench` extra: qiskit-algorithms) the same one-qubit A,
 Ry(2θ)|0>, goes through qiskit-algorithms' IQAE, MLAE and FAE with a seeded
 StatevectorSampler; their N is the true call count (qiskit reports Σ shots·k for IQAE
@@ -62,6 +64,14 @@ def summarise(a: float, errors, calls, covered, half_widths) -> dict:
     if spread > 0:
         out["C"] = rmse * mean_calls / spread
         out["worst_sigma_per_N"] = out["worst_abs_error"] * mean_calls / spread
+        # The issue's tail goal is a bound on the worst run; how many runs pass it says more than
+        # the one worst run.
+        out["runs_over_20"] = int(np.sum(np.abs(errors) * np.asarray(calls, dtype=float) / spread > 20))
+        if errors.size > 1 and rmse > 0:
+            # Standard error of C by the delta method on the mean squared error: a few large
+            # errors make it large, so two designs' C on the same seeds can be compared with it.
+            se_mse = float(np.std(errors ** 2, ddof=1)) / math.sqrt(errors.size)
+            out["C_se"] = se_mse / (2 * rmse) * mean_calls / spread
     return out
 
 
@@ -292,12 +302,12 @@ def print_table(report: dict) -> None:
         return "—" if x is None else format(x, spec)
 
     qpoints = report.get("qiskit", [])
-    print(f"{'estimator':12} {'a':>8} {'budget':>9} {'runs':>5} {'N':>9} {'cover':>6} {'C':>6} {'worst':>7} {'hw/RMSE':>7} {'CR':>5}")
+    print(f"{'estimator':12} {'a':>8} {'budget':>9} {'runs':>5} {'N':>9} {'cover':>6} {'C':>6} {'worst':>7} {'hw/RMSE':>7} {'CR':>5} {'±C':>5} {'>20':>4}")
     for p in report["points"] + [r for q in qpoints for r in [q] + q.get("qrmc_same_N", [])]:
         budget = p.get("calls", p.get("epsilon", p.get("setting")))
         print(f"{p['estimator']:12} {p['a']:8.4g} {budget:9.4g} {p['runs']:5d} {p['mean_calls']:9.0f} "
               f"{p['coverage']:6.3f} {fmt(p['C'], '6.2f')} {fmt(p['worst_sigma_per_N'], '7.1f')} "
-              f"{fmt(p['calibration'], '7.2f')} {fmt(p.get('cramer_rao_C'), '5.2f')}")
+              f"{fmt(p['calibration'], '7.2f')} {fmt(p.get('cramer_rao_C'), '5.2f')} {fmt(p.get('C_se'), '5.2f')} {fmt(p.get('runs_over_20'), '4d')}")
 
 
 if __name__ == "__main__":
