@@ -67,6 +67,21 @@ def test_a_resume_with_other_options_is_refused_and_leaves_the_results(src, tmp_
     assert again.simulations == 0 and not again.recomputed
 
 
+@pytest.mark.parametrize("name, args, options", [
+    ("chebae", ["check=null", "gap=0.25"], (("check", None), ("gap", 0.25))),
+    ("mc", ["interval=wilson"], (("interval", "wilson"),)),
+])
+def test_none_float_and_string_options_survive_run_json_and_resume(src, tmp_path, name, args, options):
+    out = tmp_path / "r"
+    flags = [x for a in args for x in ("--estimator-option", a)]
+    res = _run(src, "-o", str(out), "--estimator", name, "--max-oracle-calls", "200", *flags)
+    assert res.exit_code == 0, res.output
+    assert json.load(open(out / "run.json"))["settings"]["estimator_options"] == dict(options)
+    again = run_folder(src, RunSettings(estimator=name, epsilon=None, max_oracle_calls=200,
+                                        estimator_options=options), str(out))
+    assert again.simulations == 0 and not again.recomputed
+
+
 def test_a_record_made_with_other_options_is_recomputed(src, tmp_path):
     out = tmp_path / "r"
     opts = RunSettings(epsilon=None, max_oracle_calls=300, estimator_options=(("shots", 2),))
@@ -101,6 +116,8 @@ def test_a_run_without_options_writes_no_options_field(src, tmp_path):
     (["--estimator", "mc", "--estimator-option", "shots=4"], "mc has no option 'shots'"),
     (["--estimator", "mc", "--estimator-option", "interval=exact"], "interval"),
     (["--estimator-option", "shots=4", "--estimator-option", "shots=2"], "more than once"),
+    (["--estimator-option", "shots=100000000"], "at most 10,000,000"),
+    (["--estimator-option", "gap=1" + "0" * 400], "at most 10,000,000"),  # not an OverflowError
 ])
 def test_bad_options_are_refused_before_any_work(src, tmp_path, args, said):
     out = tmp_path / "r"
@@ -113,7 +130,7 @@ def test_render_refuses_a_bad_option_before_compiling(tmp_path):
     out = tmp_path / "o"
     res = CliRunner().invoke(cli, ["render", scene_path("tiny2d"), "-o", str(out), "--quiet",
                                    "--estimator-option", "colour=red"])
-    assert res.exit_code == 2 and "--estimator-option" in res.output and not out.exists()
+    assert res.exit_code == 2 and "has no option 'colour'" in res.output and not out.exists()
 
 
 def test_run_folder_checks_options_itself(src, tmp_path):

@@ -14,11 +14,12 @@ from .results import RESULTS_NAME, SETTINGS_NAME
 from .samplers import MODES
 
 __all__ = ["check_settings", "check_estimator_options", "check_workers", "check_results_folder", "parse_oracles", "load_noise",
-           "MAX_MC_SHOTS", "WRITTEN_NAMES"]
+           "MAX_MC_SHOTS", "MAX_OPTION_INT", "WRITTEN_NAMES"]
 
 # Monte Carlo needs about (z / 2 epsilon)^2 shots for a half-width epsilon at a = 1/2: beyond 10^12
 # the run would take days on any device, and past ~10^18 the counts no longer fit 64-bit integers.
 MAX_MC_SHOTS = 10**12
+MAX_OPTION_INT = 10**7  # --estimator-option: the largest whole number taken
 WRITTEN_NAMES = (RESULTS_NAME, SETTINGS_NAME, "summary.json", "lightmap.npy", "lightmap_exact.npy", LOCK_NAME,
                  "image.npy", "image_exact.npy")  # image*: camera scenes
 
@@ -59,6 +60,9 @@ def check_estimator_options(name: str, options) -> None:
             raise InputError(f"{name} has no option {key!r}; its options: {', '.join(params)}", field=field)
         default = params[key].default
         kind = type(default)
+        if _int(value) and abs(value) > MAX_OPTION_INT:
+            # A count beyond this (shots, points, batch, startup) only exhausts memory or time mid-run.
+            raise InputError(f"{name} option {key}: at most {MAX_OPTION_INT:,} in size, got {value}", field=field)
         if kind is bool and not isinstance(value, bool) or kind is int and not _int(value) \
                 or kind is str and not isinstance(value, str) \
                 or kind is float and not (value is None or _real(value) and math.isfinite(value)):

@@ -42,7 +42,7 @@ def test_expected_variance_after_a_round_matches_enumeration():
     post = GridPosterior.from_records([(0, 4, 1), (1, 4, 3), (3, 4, 2)])
     ns = np.array([1.0, 3.0, 5.0, 11.0, 21.0])
     t, w, a = post.t, post.w, post.a
-    for shots in (1, 4, 7):
+    for shots in (1, 4, 7, 600):  # 600: the bare likelihood times the coefficient underflowed
         brute = []
         for n in ns:
             p = np.sin(np.pi * n * t / 2) ** 2
@@ -126,14 +126,15 @@ def test_check_circuit_tells_the_far_mode_from_the_main_one_best_per_call():
     assert check_circuit(post, lo, hi, 41, threshold=0.9, gap=0.5) is None
 
 
-def dense_gain(records, ns, points=100_001):
-    """Independent model: log(Var[a] / E[Var[a] after one shot at n]) / n on a dense θ grid."""
+def dense_gain(records, ns, shots=1, points=100_001):
+    """Independent model: log(Var[a] / E[Var[a] after `shots` shots at n]) / n on a dense θ grid."""
     theta, w, a = dense_posterior(records, points)
     var = w @ a**2 - (w @ a) ** 2
     gains = []
     for n in ns:
         after = 0.0
-        for like in (np.sin(n * theta) ** 2, np.cos(n * theta) ** 2):  # read 1, read 0
+        for h in range(shots + 1):  # every outcome of the round, by its chance
+            like = binom.pmf(h, shots, np.sin(n * theta) ** 2)
             z = w @ like
             q = w * like / z
             after += z * (q @ a**2 - (q @ a) ** 2)
@@ -143,15 +144,15 @@ def dense_gain(records, ns, points=100_001):
 
 @settings(max_examples=40, deadline=None)
 @given(st.floats(0.02, 0.98), st.lists(st.tuples(st.integers(0, 2), st.integers(1, 12)), min_size=1, max_size=4),
-       st.sampled_from([1, 3, 5, 7]), st.integers(0, 2**32 - 1))
-def test_startup_circuit_takes_the_most_expected_information_per_call(a, rounds, n_rule, seed):
+       st.sampled_from([1, 3, 5, 7]), st.integers(0, 2**32 - 1), st.sampled_from([1, 3]), st.integers(1, 30))
+def test_startup_circuit_takes_the_most_expected_information_per_call(a, rounds, n_rule, seed, shots, cap):
     rng = np.random.default_rng(seed)
     records = [(k, m, int(rng.binomial(m, math.sin((2 * k + 1) * math.asin(math.sqrt(a))) ** 2)))
                for k, m in rounds]
     post = GridPosterior.from_records(records)
-    ns = np.arange(n_rule, 3 * n_rule + 3, 2)
-    gains = dense_gain(records, ns)
-    n = startup_circuit(post, n_rule, cap=1000)
+    ns = np.arange(n_rule, max(n_rule, min(3 * n_rule + 2, cap)) + 1, 2)  # none above the cap
+    gains = dense_gain(records, ns, shots)
+    n = startup_circuit(post, n_rule, cap=max(cap, n_rule), shots=shots)
     assert n in ns
     near_best = gains[list(ns).index(n)] >= gains.max() * (1 - 1e-6) - 1e-6  # the grid's own error ~1e-7
     if gains.max() < 2e-5:
@@ -160,7 +161,7 @@ def test_startup_circuit_takes_the_most_expected_information_per_call(a, rounds,
         assert n == n_rule or near_best
     else:
         assert near_best
-    assert startup_circuit(post, n_rule, cap=n_rule) == n_rule  # nothing else affordable
+    assert startup_circuit(post, n_rule, cap=n_rule + 1.9) == n_rule  # n_rule + 2 not affordable
 
 
 def test_chebae_startup_leaves_n_1_early_and_costs_less_at_a_03():

@@ -188,7 +188,7 @@ def test_sweep_default_calibrated(a, calls):
     seeds = 1000 if calls < 100_000 else 100
     _, c, worst, calibration, _, _ = sweep(DEFAULT_ESTIMATOR, a, seeds, salt=20261216, max_oracle_calls=calls)
     # The fifth pass (docs/estimators.md), 1,000 seeds at 10³ and 10⁴ calls: hw/RMSE
-    # 1.9-2.4, C 4.3-5.7, worst 12-24 σ/N but for LONG_TAIL; the third pass' alias runs
+    # 1.9-2.3, C 4.3-5.7, worst 12-24 σ/N but for LONG_TAIL; the third pass' alias runs
     # (462 σ/N, C 15.9) fail this.  (At 10⁵ this test takes 100 seeds; of 1,000 the worst
     # is 27.1 σ/N at a = 0.05.)
     assert 1.4 <= calibration <= 2.7 and c <= 6.0 and worst <= 25

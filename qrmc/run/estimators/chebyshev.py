@@ -14,7 +14,7 @@ and the reported value and interval are those of `bae` (posterior mean, HPD at
 
 Check rounds: whenever more than `check` of the posterior's mass, or more than `share`
 of its second moment, lies farther than `gap` hull widths outside the hull, the next
-round instead runs the circuit (n no larger than the rule's) that best tells the
+round instead runs the circuit (n no larger than the round's) that best tells the
 strongest such mode from the main one, per oracle call.
 Without them a run that the data pushed to an alias settles there for good, since every
 later circuit is chosen around it: a dozen equal coin flips at a = 1/2, or a slow drift
@@ -87,7 +87,9 @@ def startup_circuit(post: GridPosterior, n_rule: int, cap: float, shots: int = 1
     var = post.variance()
     if ns.size < 2 or not var > 0:
         return n_rule
-    after = np.clip(post.expected_variance_shots(ns, shots), var * 1e-12, var)
+    # The lookahead costs (shots + 1) × candidates × grid: beyond 64 shots the ranking is
+    # that of 64 shots.
+    after = np.clip(post.expected_variance_shots(ns, min(int(shots), 64)), var * 1e-12, var)
     gain = np.log(var / after) / ns
     # No candidate informative (gains at the grid's discretisation level, ~1e-7): keep the
     # rule's n, the cheapest.

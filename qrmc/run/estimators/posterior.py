@@ -13,7 +13,7 @@ import math
 from collections import defaultdict
 
 import numpy as np
-from scipy.special import comb
+from scipy.special import gammaln, xlog1py, xlogy
 
 from .angles import HALF_PI, amplitude_from_angle, folded_phase
 
@@ -205,15 +205,16 @@ class GridPosterior:
             return self.expected_variance(ns)
         p = 0.5 - 0.5 * np.cos(np.pi * np.mod(ns[:, None] * self.t[None, :], 2.0))
         h = np.arange(shots + 1, dtype=float)[:, None, None]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            # Binomial likelihood of h ones in `shots`, 0^0 = 1 at the branch ends.
-            like = np.exp(np.where(h > 0, h * np.log(p), 0.0)
-                          + np.where(shots - h > 0, (shots - h) * np.log1p(-p), 0.0))
+        # The binomial pmf in logs, coefficient included (xlogy: 0·log 0 = 0 at the branch
+        # ends): the bare p^h (1-p)^(m-h) times the coefficient afterwards underflowed from a
+        # few hundred shots on.
+        coefficient = gammaln(shots + 1) - gammaln(h + 1) - gammaln(shots - h + 1)
+        with np.errstate(divide="ignore"):
+            like = np.exp(coefficient + xlogy(h, p) + xlog1py(shots - h, -p))
         z = like @ self.w                      # (shots + 1, candidates): Pr(h)
         s = like @ (self.w * self.a)           # Σ w a L_h
         with np.errstate(divide="ignore", invalid="ignore"):
-            # Without the binomial coefficient in L_h, s²/z carries it once.
-            gain = (np.where(z > 1e-300, s * s / z, 0.0) * comb(shots, h[:, :, 0])).sum(axis=0)
+            gain = np.where(z > 0, s * s / z, 0.0).sum(axis=0)
         return self.w @ (self.a * self.a) - gain
 
 
