@@ -36,12 +36,8 @@ ESTIMATOR_OPTIONS_OPTION = click.option(
 
 
 def options_tuple(pairs) -> tuple:
-    """--estimator-option pairs as RunSettings wants them; a key given twice is an error."""
-    keys = [k for k, _ in pairs]
-    twice = sorted({k for k in keys if keys.count(k) > 1})
-    if twice:
-        raise InputError(f"given more than once: {', '.join(twice)}", field="--estimator-option")
-    return tuple(sorted(pairs))
+    """--estimator-option pairs as RunSettings wants them, by name (check_settings refuses a name twice)."""
+    return tuple(sorted(pairs, key=lambda pair: pair[0]))
 
 
 @click.group(cls=QrmcGroup, context_settings={"help_option_names": ["-h", "--help"]})

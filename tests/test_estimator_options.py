@@ -116,6 +116,7 @@ def test_a_run_without_options_writes_no_options_field(src, tmp_path):
     (["--estimator", "mc", "--estimator-option", "shots=4"], "mc has no option 'shots'"),
     (["--estimator", "mc", "--estimator-option", "interval=exact"], "interval"),
     (["--estimator-option", "shots=4", "--estimator-option", "shots=2"], "more than once"),
+    (["--estimator-option", "shots=4", "--estimator-option", "shots=x"], "more than once"),  # values of two types
     (["--estimator-option", "shots=100000000"], "at most 10,000,000"),
     (["--estimator-option", "gap=1" + "0" * 400], "at most 10,000,000"),  # not an OverflowError
 ])
@@ -134,7 +135,7 @@ def test_render_refuses_a_bad_option_before_compiling(tmp_path):
 
 
 def test_run_folder_checks_options_itself(src, tmp_path):
-    for options in ((("shots", 0),), (("nope", 1),), ("shots=4",)):
+    for options in ((("shots", 0),), (("nope", 1),), ("shots=4",), (("shots", 2), ("shots", 3))):
         with pytest.raises(InputError) as info:
             run_folder(src, RunSettings(estimator_options=options), str(tmp_path / "r"))
         assert info.value.field == "--estimator-option"

@@ -10,11 +10,11 @@ from qrmc.errors import InputError
 from .estimators import ESTIMATORS
 from .estimators.intervals import two_sided_z
 from .lock import LOCK_NAME
-from .results import RESULTS_NAME, SETTINGS_NAME
+from .results import RESULTS_NAME, SETTINGS_NAME, _int
 from .samplers import MODES
 
-__all__ = ["check_settings", "check_estimator_options", "check_workers", "check_results_folder", "parse_oracles", "load_noise",
-           "MAX_MC_SHOTS", "MAX_OPTION_INT", "WRITTEN_NAMES"]
+__all__ = ["check_settings", "check_estimator_options", "check_workers", "check_results_folder", "parse_oracles",
+           "load_noise", "MAX_MC_SHOTS", "MAX_OPTION_INT", "WRITTEN_NAMES"]
 
 # Monte Carlo needs about (z / 2 epsilon)^2 shots for a half-width epsilon at a = 1/2: beyond 10^12
 # the run would take days on any device, and past ~10^18 the counts no longer fit 64-bit integers.
@@ -54,6 +54,10 @@ def check_estimator_options(name: str, options) -> None:
     if not isinstance(options, tuple) or not all(isinstance(o, tuple) and len(o) == 2 and isinstance(o[0], str)
                                                  for o in options):
         raise InputError(f"expected (name, value) pairs, got {options!r}", field=field)
+    keys = [k for k, _ in options]
+    twice = sorted({k for k in keys if keys.count(k) > 1})
+    if twice:
+        raise InputError(f"given more than once: {', '.join(twice)}", field=field)
     params = {k: p for k, p in inspect.signature(ESTIMATORS[name].__init__).parameters.items() if k != "self"}
     for key, value in options:
         if key not in params:
@@ -73,10 +77,6 @@ def check_estimator_options(name: str, options) -> None:
     except (TypeError, ValueError) as exc:
         raise InputError(f"{name} refuses {', '.join(f'{k}={v!r}' for k, v in options)}: {exc}", field=field) \
             from None
-
-
-def _int(x) -> bool:
-    return isinstance(x, int) and not isinstance(x, bool)
 
 
 def check_settings(settings) -> None:
