@@ -7,15 +7,14 @@ the likelihood-ratio interval.  The Fisher information of p = sin²((2k+1)θ) is
 """
 from __future__ import annotations
 
+import itertools
 import math
-
-from scipy.special import ndtr  # norm.cdf, without importing scipy.stats
 
 from .angles import HALF_PI, amplitude_from_angle
 from .base import Budget, CircuitLog, Estimate, Estimator, Sampler, circuit_cost
 from .intervals import two_sided_z
 from .likelihood import fisher_sigma, likelihood_region
-from .posterior import GridPosterior, SMALL_BUDGET, small_budget_interval, small_budget_note
+from .posterior import GridPosterior, SMALL_BUDGET, small_budget_level, small_budget_note
 
 __all__ = ["schedule_ks", "MaximumLikelihoodAE", "MAX_K", "MAX_LINEAR"]
 
@@ -55,10 +54,14 @@ class MaximumLikelihoodAE(Estimator):
     name = "mlae"
 
     def __init__(self, schedule: str = "exponential", shots: int = 2, extra: float = 1.0,
-                 ratio: float = 1.2, interval: str = "posterior"):
+                 ratio: float = 1.2, interval: str = "posterior", miss_factor: float = 0.5):
         if interval not in ("posterior", "likelihood-ratio"):
             raise ValueError("interval must be 'posterior' or 'likelihood-ratio'")
-        self.interval = interval
+        if not 0 < miss_factor <= 1:
+            raise ValueError("miss_factor must lie in (0, 1]")
+        # The posterior's level is an average over the prior; at a = 1/2 its 95% HPD
+        # covered 0.937 of 300 runs at 10³ calls.  As bae: the HPD at half the miss rate.
+        self.interval, self.miss_factor = interval, float(miss_factor)
         if shots < 1 or extra < 0 or ratio <= 1:
             raise ValueError("need shots >= 1, extra >= 0 and ratio > 1")
         self.ks = schedule_ks(schedule, ratio)
@@ -85,32 +88,46 @@ class MaximumLikelihoodAE(Estimator):
     def estimate(self, sampler: Sampler, budget: Budget) -> Estimate:
         log = CircuitLog(sampler, budget)
         z = two_sided_z(budget.confidence)
+        level = 1 - budget.alpha * self.miss_factor
+        small = small_budget_level(budget.confidence)
         last = self._last_level(budget, z)
-        steps = self.plan(last) + [(k, self.shots) for k in self.ks[last + 1:]]
+        plan = self.plan(last)
+        if budget.epsilon is None:
+            # A budget's leftover calls go to the next levels, the first that does not fit
+            # whole being shrunk and last.
+            steps = iter(plan + [(k, self.shots) for k in self.ks[last + 1:]])
+        else:
+            # Past the plan the interval is wider than the Fisher information predicts: aliases
+            # the data cannot exclude (every circuit is a coin flip at a = 1/2).  Finer levels
+            # would add aliases of their own; the planned levels again remove them (the old
+            # continuation covered 0.835 at epsilon 0.1, a = 1/2, 1,000 seeds).
+            steps = itertools.chain.from_iterable(itertools.repeat(plan))
+        post = GridPosterior()
         for k, wanted in steps:
             shots = log.affordable_shots(k, wanted)
             if shots < 1:
                 break
-            log.run(k, shots)
-            if budget.epsilon is not None and budget.reached(self._interval(log, z)[1]):
-                break
+            post.add(k, shots, log.run(k, shots))
+            if budget.epsilon is not None:
+                low, high = self._bounds(post, log, level, small, z)
+                if budget.reached((high - low) / 2):
+                    break
             if shots < wanted:  # the partial level used up the budget
                 break
-        (value, low, high), _ = self._interval(log, z)
+        low, high = self._bounds(post, log, level, small, z)
+        t_hat = likelihood_region(log.records, 0.0, 1.0, z * z / 2)[0]
         notes = ()
         if log.oracle_calls < SMALL_BUDGET:
-            low, high = small_budget_interval(log, budget.confidence)
             notes = (small_budget_note(self.name, log.oracle_calls, budget.confidence),)
-        return log.result(value, low, high, self.name, notes)
+        return log.result(amplitude_from_angle(t_hat), low, high, self.name, notes)
 
-    def _interval(self, log: CircuitLog, z: float):
-        # Likelihood-ratio interval: unlike t̂ ± z/sqrt(Fisher) it stays honest with few
-        # shots and at the edges, and it widens over every alias the data cannot exclude.
-        t_hat, low, high = likelihood_region(log.records, 0.0, 1.0, z * z / 2)
-        low, high = amplitude_from_angle(low), amplitude_from_angle(high)
-        confidence = 2 * float(ndtr(z)) - 1
-        if self.interval == "posterior":
-            low, high = GridPosterior.from_records(log.records).hpd(confidence)
-        if log.oracle_calls < SMALL_BUDGET:  # what will be reported: epsilon must hold for it
-            low, high = small_budget_interval(log, confidence)
-        return (amplitude_from_angle(t_hat), low, high), (high - low) / 2
+    def _bounds(self, post: GridPosterior, log: CircuitLog, level: float, small: float, z: float):
+        """The interval on a, both to stop on and to report."""
+        if log.oracle_calls < SMALL_BUDGET:
+            # The few-shot schedule under-covers at a ≈ 1/2 there: the widened level.
+            return post.hpd(small)
+        if self.interval == "likelihood-ratio":
+            # {t : 2(log L̂ − log L(t)) <= z²}, hull over every peak inside (the old interval).
+            _, low, high = likelihood_region(log.records, 0.0, 1.0, z * z / 2)
+            return amplitude_from_angle(low), amplitude_from_angle(high)
+        return post.hpd(level)
