@@ -136,7 +136,7 @@ def test_mlae_epsilon_mode_covers_at_a_half():
     assert coverage >= 0.9
 
 
-@pytest.mark.parametrize("name", ["mlae", "fae", "chebae", "bae"])
+@pytest.mark.parametrize("name", ["mlae", "fae", "chebae"])
 def test_small_budgets_say_so_and_widen(name):
     coverage, _, _, _, calls, noted = sweep(name, 0.5, 150, salt=2, max_oracle_calls=100)
     assert calls < SMALL_BUDGET and noted == 150

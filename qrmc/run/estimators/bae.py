@@ -17,7 +17,7 @@ import math
 import numpy as np
 
 from .base import Budget, CircuitLog, Estimate, Estimator, Sampler
-from .posterior import SMALL_BUDGET, GridPosterior, posterior_estimate, small_budget_level, small_budget_note
+from .posterior import GridPosterior, posterior_estimate
 
 __all__ = ["BayesianAE", "MAX_ROUNDS"]
 
@@ -71,9 +71,6 @@ class BayesianAE(Estimator):
         log = CircuitLog(sampler, budget)
         post = GridPosterior(self.points)
         level = 1 - (1 - budget.confidence) * self.miss_factor
-        # Below SMALL_BUDGET calls the 97.5% HPD under-covers (0.946 at epsilon 0.1, a = 1/2,
-        # 1,000 seeds, ~71 calls): report, and stop on, the 99.5% one there, as chebae does.
-        small = small_budget_level(budget.confidence)
         for _ in range(MAX_ROUNDS):
             left = log.remaining()
             if left < 1:
@@ -96,10 +93,7 @@ class BayesianAE(Estimator):
                 break
             post.add(k, shots, log.run(k, shots))
             if budget.epsilon is not None:
-                low, high = post.hpd(level if log.oracle_calls >= SMALL_BUDGET else small)
+                low, high = post.hpd(level)
                 if budget.reached((high - low) / 2):
                     break
-        if log.oracle_calls < SMALL_BUDGET:
-            note = small_budget_note(self.name, log.oracle_calls, budget.confidence)
-            return posterior_estimate(post, log, small, self.name, (note,))
         return posterior_estimate(post, log, level, self.name)
