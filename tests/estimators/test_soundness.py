@@ -101,6 +101,18 @@ def test_default_estimator_covers_near_the_edge():
     assert calibration <= 2.6
 
 
+def test_bae_check_rounds_pull_back_a_far_mode():
+    # Seed 774 is bae's worst of 1,000 at a = 0.01, 10⁴ calls: it ends at 0.018, 810 σ/N
+    # off (inside its wide interval).  chebae's check rounds, as an option of bae, bring it
+    # back; they are not bae's default (sixth pass: C 6.07 -> 7.44 at a = 1e-4, 10³ calls).
+    def error(**opts):
+        r = make_estimator("bae", **opts).estimate(ExactSampler(0.01, np.random.SeedSequence([774, 20261216])),
+                                                   Budget(max_oracle_calls=10_000))
+        return abs(r.value - 0.01) * r.oracle_calls / math.sqrt(0.01 * 0.99)
+    assert error() > 500
+    assert error(check=1e-4) < 20
+
+
 def test_bae_at_a_half_is_sound_but_short_of_the_efficiency_goal():
     # Every circuit is a coin flip at a = 1/2.  Measured (100 seeds): coverage 0.95,
     # C 7.1, worst 32 σ/N — sound and calibrated, but the C <= 5 / 20 σ/N goal is missed.
@@ -129,11 +141,41 @@ def test_iqae_epsilon_mode_stops_earlier_with_calibrated_interval():
     assert calls() < 0.8 * calls(interval="window")
 
 
-@pytest.mark.slow  # the default suite keeps the cheaper coverage checks of this estimator
 def test_mlae_epsilon_mode_covers_at_a_half():
-    # With the likelihood-ratio interval 17% of these runs stopped on a narrow alias.
-    coverage = sweep("mlae", 0.5, 150, salt=1, epsilon=0.01)[0]
-    assert coverage >= 0.9
+    # Running ever finer levels past the plan, 18% of these runs stopped on a narrow alias
+    # (coverage 0.82, a mean 503 calls; 0.835 over 1,000 seeds): every circuit is a coin
+    # flip at a = 1/2, and finer levels only add aliases.  Repeating the planned levels
+    # removes them.
+    coverage, _, _, _, calls, _ = sweep("mlae", 0.5, 300, salt=20261216, epsilon=0.1)
+    assert coverage >= 0.95 and calls < 200
+
+
+def test_mlae_reports_the_hpd_at_half_the_miss_rate():
+    # The posterior's own 95% HPD covered 0.937 of these runs (a = 1/2, 10³ calls); the
+    # 97.5% one, mlae's default since the sixth pass, 0.963.
+    assert sweep("mlae", 0.5, 300, salt=20261216, max_oracle_calls=1000)[0] >= 0.95
+    est = make_estimator("mlae", miss_factor=1.0)
+    runs = [est.estimate(ExactSampler(0.5, np.random.SeedSequence([s, 20261216])), Budget(max_oracle_calls=1000))
+            for s in range(300)]
+    assert np.mean([r.ci_low <= 0.5 <= r.ci_high for r in runs]) < 0.95
+
+
+def test_mlae_epsilon_mode_repeats_its_plan():
+    est = make_estimator("mlae")
+    budget = Budget(epsilon=0.1)
+    runs = [est.estimate(ExactSampler(0.5, np.random.SeedSequence([s, 20261216])), budget) for s in range(40)]
+    plan = est.plan(est._last_level(budget, 1.959963984540054))
+    long = [r for r in runs if len(r.records) > len(plan)]
+    assert long  # at a = 1/2 the plan alone often leaves an alias
+    for r in long:
+        assert [(k, m) for k, m, _ in r.records] == (plan * 100)[:len(r.records)]
+
+
+@pytest.mark.slow
+def test_mlae_epsilon_mode_covers_at_a_half_small_epsilon():
+    # 0.915 of 200 runs before (the likelihood-ratio interval: 0.83 of 300).
+    coverage = sweep("mlae", 0.5, 300, salt=1, epsilon=0.01)[0]
+    assert coverage >= 0.95 - 3 * math.sqrt(0.95 * 0.05 / 300)
 
 
 @pytest.mark.parametrize("name", ["mlae", "fae", "chebae"])

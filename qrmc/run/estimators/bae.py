@@ -17,11 +17,13 @@ import math
 import numpy as np
 
 from .base import Budget, CircuitLog, Estimate, Estimator, Sampler
+from .chebyshev import check_circuit
 from .posterior import GridPosterior, posterior_estimate
 
 __all__ = ["BayesianAE", "MAX_ROUNDS"]
 
 MAX_ROUNDS = 1_000_000
+CHECK_HULL = 0.99  # the hull check rounds look outside of: chebae's 1 − alias_risk
 
 
 class BayesianAE(Estimator):
@@ -32,7 +34,8 @@ class BayesianAE(Estimator):
     def __init__(self, shots: int = 4, candidates: int = 32, spread: float = 8.0,
                  scale: float = 0.25, points: int = 1024, miss_factor: float = 0.5,
                  alias_risk: float | None = None, reach: float = 1.0,
-                 lookahead: str = "shot"):
+                 lookahead: str = "shot", check: float | None = None, gap: float = 0.5,
+                 share: float = 0.03):
         if shots < 1 or candidates < 2 or spread <= 1 or scale <= 0 or points < 64:
             raise ValueError("need shots >= 1, candidates >= 2, spread > 1, scale > 0, points >= 64")
         if not 0 < miss_factor <= 1:
@@ -50,6 +53,11 @@ class BayesianAE(Estimator):
         if lookahead not in ("shot", "round"):
             raise ValueError("lookahead must be 'shot' (one shot) or 'round' (the round's shots)")
         self.lookahead = lookahead
+        if check is not None and not 0 < check < 1:
+            raise ValueError("check must lie in (0, 1) (or be None: no check rounds)")
+        if not gap >= 0 or not 0 < share <= 1:
+            raise ValueError("need gap >= 0 and 0 < share <= 1")
+        self.check, self.gap, self.share = (None if check is None else float(check)), float(gap), float(share)
 
     def _candidates(self, post: GridPosterior, left: float) -> np.ndarray:
         sigma = post.std_t()
@@ -87,6 +95,10 @@ class BayesianAE(Estimator):
                         after = post.expected_variance(ns)
                     rate = np.log(var / np.maximum(after, 1e-300)) / ns
                 n = int(ns[int(np.argmax(rate))])
+            if self.check is not None:
+                # chebae's check rounds: test the strongest far mode against the main one.
+                lo, hi = post.hpd_t(CHECK_HULL)
+                n = check_circuit(post, lo, hi, n, self.check, self.gap, self.share) or n
             k = (n - 1) // 2
             shots = log.affordable_shots(k, self.shots)
             if shots < 1:

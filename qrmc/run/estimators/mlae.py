@@ -2,7 +2,7 @@
 
 Run Q^k A for a fixed schedule of k, maximise the joint binomial likelihood over θ
 globally (grid one Fisher width apart, then bounded Brent on the best peaks) and report
-the likelihood-ratio interval.  The Fisher information of p = sin²((2k+1)θ) is
+the posterior HPD at half the miss rate (or the likelihood-ratio interval).  The Fisher information of p = sin²((2k+1)θ) is
 4·shots·(2k+1)² whatever θ is; it sizes the grid and plans the epsilon stop.
 """
 from __future__ import annotations
@@ -48,6 +48,7 @@ class MaximumLikelihoodAE(Estimator):
     RMSE (the taper of robust phase estimation, Kimmel, Low & Yoder 2015).  J is the
     largest level whose plan fits the call budget, or the first whose predicted
     half-width reaches epsilon; a budget's leftover calls go to one partial level J + 1.
+    In epsilon mode the planned levels repeat until the interval is narrow enough.
     `schedule="linear"` gives the paper's LIS, k = 0, 1, 2, ...
     """
 
