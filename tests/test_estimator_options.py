@@ -158,3 +158,36 @@ def test_key_value_reads_any_text_or_says_why_not(text):
 def test_key_value_numbers_survive_exactly(x):
     key, value = KEY_VALUE.convert(f"check={x!r}", None, None)
     assert key == "check" and value == x and type(value) is type(x)
+
+
+def test_results_of_another_design_are_recomputed_not_mixed(src, tmp_path):
+    # chebae's design changed in the fourth and fifth passes and mlae's in the sixth: a run folder
+    # resumed after an upgrade must not mix its old results with the new design's.
+    out = tmp_path / "r"
+    opts = RunSettings(epsilon=None, max_oracle_calls=300)
+    run_folder(src, opts, str(out))
+    lines = (out / "results.jsonl").read_text().splitlines()
+    recs = [json.loads(line) for line in lines]
+    assert {r["estimator_design"] for r in recs} == {3}
+    old, older = dict(recs[0]), dict(recs[1])
+    old["estimator_design"] = 2
+    del older["estimator_design"]  # written before the field existed: design 1
+    lines[0], lines[1] = json.dumps(old), json.dumps(older)
+    (out / "results.jsonl").write_text("\n".join(lines) + "\n")
+    res = run_folder(src, opts, str(out))
+    why = "made by another design of chebae (an earlier qrmc)"
+    assert res.recomputed == {old["file"]: why, older["file"]: why}
+    again = [json.loads(line) for line in (out / "results.jsonl").read_text().splitlines()]
+    assert {r["estimator_design"] for r in again} == {3} and len(again) == len(recs)
+
+
+def test_an_estimator_of_design_1_resumes_results_written_before_the_field(src, tmp_path):
+    out = tmp_path / "r"
+    opts = RunSettings(estimator="bae", epsilon=None, max_oracle_calls=200)
+    run_folder(src, opts, str(out))
+    lines = [json.loads(line) for line in (out / "results.jsonl").read_text().splitlines()]
+    for r in lines:
+        del r["estimator_design"]
+    (out / "results.jsonl").write_text("".join(json.dumps(r) + "\n" for r in lines))
+    again = run_folder(src, opts, str(out))
+    assert again.simulations == 0 and not again.recomputed

@@ -16,6 +16,7 @@ import numpy as np
 from qrmc.errors import InputError, RunFailure
 from qrmc.files.atomic import write_json_atomic, write_text_atomic
 from qrmc.files.jsondoc import parse_json_text, read_regular_bytes
+from .estimators import ESTIMATORS
 
 __all__ = ["RESULTS_NAME", "SETTINGS_NAME", "RUN_FORMAT", "ResultLog", "verify_record", "assemble_lightmap"]
 
@@ -48,6 +49,9 @@ def verify_record(rec: dict, entry, settings: dict) -> str | None:
         return "made with another mode or estimator"
     if rec.get("estimator_options", {}) != settings.get("estimator_options", {}):
         return "made with other estimator options"
+    current = ESTIMATORS.get(settings.get("estimator"))
+    if current is not None and rec.get("estimator_design", 1) != current.design:
+        return f"made by another design of {settings.get('estimator')} (an earlier qrmc)"
     circuits = rec.get("records")
     if not isinstance(circuits, list) or not circuits or not all(
             isinstance(r, list) and len(r) == 3 and all(map(_int, r)) and r[0] >= 0 and r[1] >= 1

@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from qrmc.errors import InputError, QrmcError, RunFailure
-from .estimators import DEFAULT_ESTIMATOR, Budget, make_estimator
+from .estimators import DEFAULT_ESTIMATOR, ESTIMATORS, Budget, make_estimator
 from .executors import check_executor, make_executor
 from qrmc.files.atomic import save_npy_atomic, sha256_file, write_json_atomic
 from qrmc.files.manifest import MANIFEST_NAME
@@ -133,7 +133,8 @@ def _estimate_group(group, settings, oracle):
             "value": off + scale * est.value, "value_ci": [off + scale * est.ci_low, off + scale * est.ci_high],
             "exact_a": exact_a, "exact_value": None if exact_a is None else off + scale * exact_a,
             "oracle_calls": est.oracle_calls, "wall_seconds": time.perf_counter() - t1 + setup / len(group),
-            "mode": settings.mode, "estimator": settings.estimator, "records": [list(r) for r in est.records],
+            "mode": settings.mode, "estimator": settings.estimator, "estimator_design": ESTIMATORS[settings.estimator].design,
+            "records": [list(r) for r in est.records],
             **({"estimator_options": dict(settings.estimator_options)} if settings.estimator_options else {}),
             "notes": list(est.notes),
             "backend": backend,

@@ -169,6 +169,10 @@ class Estimator(ABC):
     """An amplitude estimator: deterministic given the sampler's random stream."""
 
     name: ClassVar[str]
+    # Raised whenever a change makes one seed give another estimate under the same options: a
+    # resumed run recomputes the results of another design instead of mixing two (results
+    # written before the field existed count as design 1).
+    design: ClassVar[int] = 1
 
     @abstractmethod
     def estimate(self, sampler: Sampler, budget: Budget) -> Estimate: ...

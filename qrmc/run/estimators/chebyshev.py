@@ -100,6 +100,7 @@ class ChebyshevAE(Estimator):
     """Largest odd n whose monotone branch holds the posterior's 1 − alias_risk hull, with check rounds."""
 
     name = "chebae"
+    design = 3  # 2: check rounds (fourth pass), 3: startup rounds (fifth pass)
 
     def __init__(self, shots: int = 1, alias_risk: float = 1e-2, points: int = 1024,
                  miss_factor: float = 0.5, jitter: float = 0.0, risk_floor: float | None = None,

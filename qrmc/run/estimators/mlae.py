@@ -53,6 +53,7 @@ class MaximumLikelihoodAE(Estimator):
     """
 
     name = "mlae"
+    design = 2  # sixth pass: the planned levels repeat in epsilon mode; the 97.5% HPD
 
     def __init__(self, schedule: str = "exponential", shots: int = 2, extra: float = 1.0,
                  ratio: float = 1.2, interval: str = "posterior", miss_factor: float = 0.5):
