@@ -169,14 +169,15 @@ def test_results_of_another_design_are_recomputed_not_mixed(src, tmp_path):
     lines = (out / "results.jsonl").read_text().splitlines()
     recs = [json.loads(line) for line in lines]
     assert {r["estimator_design"] for r in recs} == {3}
-    old, older = dict(recs[0]), dict(recs[1])
+    old, older, odd = dict(recs[0]), dict(recs[1]), dict(recs[2])
     old["estimator_design"] = 2
     del older["estimator_design"]  # written before the field existed: design 1
-    lines[0], lines[1] = json.dumps(old), json.dumps(older)
+    odd["estimator_design"] = 3.0  # not a whole number as qrmc writes it
+    lines[0], lines[1], lines[2] = json.dumps(old), json.dumps(older), json.dumps(odd)
     (out / "results.jsonl").write_text("\n".join(lines) + "\n")
     res = run_folder(src, opts, str(out))
     why = "made by another design of chebae (an earlier qrmc)"
-    assert res.recomputed == {old["file"]: why, older["file"]: why}
+    assert res.recomputed == {old["file"]: why, older["file"]: why, odd["file"]: why}
     again = [json.loads(line) for line in (out / "results.jsonl").read_text().splitlines()]
     assert {r["estimator_design"] for r in again} == {3} and len(again) == len(recs)
 

@@ -50,7 +50,8 @@ def verify_record(rec: dict, entry, settings: dict) -> str | None:
     if rec.get("estimator_options", {}) != settings.get("estimator_options", {}):
         return "made with other estimator options"
     current = ESTIMATORS.get(settings.get("estimator"))
-    if current is not None and rec.get("estimator_design", 1) != current.design:
+    design = rec.get("estimator_design", 1)
+    if current is not None and (not _int(design) or design != current.design):
         return f"made by another design of {settings.get('estimator')} (an earlier qrmc)"
     circuits = rec.get("records")
     if not isinstance(circuits, list) or not circuits or not all(

@@ -142,8 +142,8 @@ def test_iqae_epsilon_mode_stops_earlier_with_calibrated_interval():
 
 
 def test_mlae_epsilon_mode_covers_at_a_half():
-    # Running ever finer levels past the plan, 18% of these runs stopped on a narrow alias
-    # (coverage 0.82, a mean 503 calls; 0.835 over 1,000 seeds): every circuit is a coin
+    # Running ever finer levels past the plan, 17% of these runs ended with the truth outside
+    # their interval (coverage 0.827, a mean 670 calls; 0.835 over 1,000 seeds): every circuit is a coin
     # flip at a = 1/2, and finer levels only add aliases.  Repeating the planned levels
     # removes them.
     coverage, _, _, _, calls, _ = sweep("mlae", 0.5, 300, salt=20261216, epsilon=0.1)
@@ -164,18 +164,53 @@ def test_mlae_epsilon_mode_repeats_its_plan():
     est = make_estimator("mlae")
     budget = Budget(epsilon=0.1)
     runs = [est.estimate(ExactSampler(0.5, np.random.SeedSequence([s, 20261216])), budget) for s in range(40)]
-    plan = est.plan(est._last_level(budget, 1.959963984540054))
+    last, by_epsilon = est.last_level(budget, 1.959963984540054)
+    assert by_epsilon
+    plan = est.plan(last)
     long = [r for r in runs if len(r.records) > len(plan)]
     assert long  # at a = 1/2 the plan alone often leaves an alias
     for r in long:
         assert [(k, m) for k, m, _ in r.records] == (plan * 100)[:len(r.records)]
 
 
+def test_mlae_with_an_epsilon_the_budget_cannot_reach_runs_as_under_the_budget_alone():
+    # The budget sets the plan there, so its leftover calls go to the next levels, as without epsilon.
+    est = make_estimator("mlae")
+    for s in range(10):
+        runs = [est.estimate(ExactSampler(0.3, np.random.SeedSequence([s, 9])), Budget(**b))
+                for b in ({"max_oracle_calls": 10_000}, {"max_oracle_calls": 10_000, "epsilon": 1e-5})]
+        assert runs[0].records == runs[1].records and runs[0].value == runs[1].value
+
+
+def test_mlae_likelihood_ratio_option_reports_the_likelihood_ratio_region():
+    from qrmc.run.estimators.angles import amplitude_from_angle
+    from qrmc.run.estimators.likelihood import likelihood_region
+
+    est = make_estimator("mlae", interval="likelihood-ratio")
+    for budget in (Budget(max_oracle_calls=2000), Budget(epsilon=0.01)):
+        r = est.estimate(ExactSampler(0.3, np.random.SeedSequence(5)), budget)
+        assert r.oracle_calls >= SMALL_BUDGET
+        _, low, high = likelihood_region(r.records, 0.0, 1.0, 1.959963984540054 ** 2 / 2)
+        assert (r.ci_low, r.ci_high) == pytest.approx((amplitude_from_angle(low), amplitude_from_angle(high)))
+
+
+def test_mlae_epsilon_mode_stops_after_max_levels_and_says_so(monkeypatch):
+    # The plan repeats until the interval is narrow enough; a device whose counts keep it wide
+    # must not keep a run going for ever.
+    from qrmc.run.estimators import mlae
+
+    monkeypatch.setattr(mlae, "MAX_LEVELS", 5)
+    r = make_estimator("mlae").estimate(ExactSampler(0.3, np.random.SeedSequence(1)), Budget(epsilon=1e-4))
+    assert len(r.records) == 5 and r.half_width > 1e-4
+    assert any("stopped after 5 levels without reaching epsilon" in n for n in r.notes)
+
+
 @pytest.mark.slow
 def test_mlae_epsilon_mode_covers_at_a_half_small_epsilon():
-    # 0.915 of 200 runs before (the likelihood-ratio interval: 0.83 of 300).
+    # 0.943 of these 300 runs before the sixth pass, 0.973 after (the likelihood-ratio
+    # interval: 0.83).
     coverage = sweep("mlae", 0.5, 300, salt=1, epsilon=0.01)[0]
-    assert coverage >= 0.95 - 3 * math.sqrt(0.95 * 0.05 / 300)
+    assert coverage >= 0.95
 
 
 @pytest.mark.parametrize("name", ["mlae", "fae", "chebae"])

@@ -16,10 +16,11 @@ from .intervals import two_sided_z
 from .likelihood import fisher_sigma, likelihood_region
 from .posterior import GridPosterior, SMALL_BUDGET, small_budget_level, small_budget_note
 
-__all__ = ["schedule_ks", "MaximumLikelihoodAE", "MAX_K", "MAX_LINEAR"]
+__all__ = ["schedule_ks", "MaximumLikelihoodAE", "MAX_K", "MAX_LINEAR", "MAX_LEVELS"]
 
 MAX_K = 2**40
 MAX_LINEAR = 100_000
+MAX_LEVELS = 1_000_000  # epsilon mode: levels run at most (the plan repeats)
 
 
 def schedule_ks(kind: str, ratio: float = 2.0, k_max: int = MAX_K) -> list[int]:
@@ -75,28 +76,29 @@ class MaximumLikelihoodAE(Estimator):
         return [(k, self.shots + round(self.extra * math.log2(top / (2 * k + 1))))
                 for k in self.ks[:last + 1]]
 
-    def _last_level(self, budget: Budget, z: float) -> int:
+    def last_level(self, budget: Budget, z: float) -> tuple[int, bool]:
+        """J, and whether epsilon (rather than the call budget) set it."""
         for last in range(len(self.ks) - 1):
             plan = self.plan(last + 1)
             if budget.max_oracle_calls is not None and \
                     sum(circuit_cost(k, m) for k, m in plan) > budget.max_oracle_calls:
-                return last
+                return last, False
             # Predicted half-width with the steepest da/dθ = 1: never optimistic.
             if budget.epsilon is not None and \
                     z * HALF_PI * fisher_sigma([(k, m, 0) for k, m in self.plan(last)]) <= budget.epsilon:
-                return last
-        return len(self.ks) - 1
+                return last, True
+        return len(self.ks) - 1, False
 
     def estimate(self, sampler: Sampler, budget: Budget) -> Estimate:
         log = CircuitLog(sampler, budget)
         z = two_sided_z(budget.confidence)
         level = 1 - budget.alpha * self.miss_factor
         small = small_budget_level(budget.confidence)
-        last = self._last_level(budget, z)
+        last, by_epsilon = self.last_level(budget, z)
         plan = self.plan(last)
-        if budget.epsilon is None:
+        if not by_epsilon:
             # A budget's leftover calls go to the next levels, the first that does not fit
-            # whole being shrunk and last.
+            # whole being shrunk and last (also with an epsilon the budget cannot reach).
             steps = iter(plan + [(k, self.shots) for k in self.ks[last + 1:]])
         else:
             # Past the plan the interval is wider than the Fisher information predicts: aliases
@@ -105,7 +107,12 @@ class MaximumLikelihoodAE(Estimator):
             # continuation covered 0.835 at epsilon 0.1, a = 1/2, 1,000 seeds).
             steps = itertools.chain.from_iterable(itertools.repeat(plan))
         post = GridPosterior()
-        for k, wanted in steps:
+        notes = ()
+        for count, (k, wanted) in enumerate(steps):
+            if count == MAX_LEVELS:
+                # A device whose counts fit no amplitude can keep the interval wide for ever.
+                notes = (f"{self.name}: stopped after {MAX_LEVELS:,} levels without reaching epsilon",)
+                break
             shots = log.affordable_shots(k, wanted)
             if shots < 1:
                 break
@@ -118,9 +125,8 @@ class MaximumLikelihoodAE(Estimator):
                 break
         low, high = self._bounds(post, log, level, small, z)
         t_hat = likelihood_region(log.records, 0.0, 1.0, z * z / 2)[0]
-        notes = ()
         if log.oracle_calls < SMALL_BUDGET:
-            notes = (small_budget_note(self.name, log.oracle_calls, budget.confidence),)
+            notes += (small_budget_note(self.name, log.oracle_calls, budget.confidence),)
         return log.result(amplitude_from_angle(t_hat), low, high, self.name, notes)
 
     def _bounds(self, post: GridPosterior, log: CircuitLog, level: float, small: float, z: float):
