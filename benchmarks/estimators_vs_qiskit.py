@@ -94,7 +94,7 @@ def qrmc_runs(task) -> dict:
     name, a, kind, value, lo, hi = task
     estimator = from_spec(name)
     budget = Budget(max_oracle_calls=int(value)) if kind == "calls" else Budget(epsilon=value)
-    out = {"errors": [], "calls": [], "covered": [], "widths": [], "info": [], "rounds": [], "notes": 0}
+    out = {"errors": [], "calls": [], "covered": [], "widths": [], "info": [], "rounds": [], "notes": 0, "mode_noted": []}
     for seed in range(lo, hi):
         est = estimator.estimate(ExactSampler(a, np.random.SeedSequence([seed, 20261216])), budget)
         out["errors"].append(est.value - a)
@@ -104,6 +104,7 @@ def qrmc_runs(task) -> dict:
         out["info"].append(sum(m * (2 * k + 1) ** 2 for k, m, _ in est.records))
         out["rounds"].append(len(est.records))  # circuits submitted: one job each on a device
         out["notes"] += bool(getattr(est, "notes", ()))
+        out["mode_noted"].append(any("separate modes" in note for note in est.notes))
     return out
 
 
@@ -118,6 +119,15 @@ def merge_point(task, parts) -> dict:
     raw = {key: [x for part in parts for x in part[key]] for key in ("errors", "calls", "covered", "widths")}
     point = summarise(a, raw["errors"], raw["calls"], raw["covered"], raw["widths"])
     point.update({"estimator": name, "a": a, kind: value, "runs_with_notes": sum(p["notes"] for p in parts)})
+    noted = np.array([x for part in parts for x in part.get("mode_noted", [])], dtype=bool)
+    if noted.size == len(raw["errors"]) and a * (1 - a) > 0:
+        # The note on separate posterior modes: how many runs carry it, and how many of the long
+        # runs (beyond 20 and 100 sigma/N) it flags.
+        scaled = np.abs(raw["errors"]) * np.asarray(raw["calls"], dtype=float) / math.sqrt(a * (1 - a))
+        point.update({"runs_with_mode_note": int(noted.sum()),
+                      "runs_over_20_with_mode_note": int(noted[scaled > 20].sum()),
+                      "runs_over_100": int(np.sum(scaled > 100)),
+                      "runs_over_100_with_mode_note": int(noted[scaled > 100].sum())})
     rounds = [x for part in parts for x in part.get("rounds", [])]
     if rounds:
         point["mean_rounds"] = float(np.mean(rounds))
@@ -302,12 +312,13 @@ def print_table(report: dict) -> None:
         return "—" if x is None else format(x, spec)
 
     qpoints = report.get("qiskit", [])
-    print(f"{'estimator':12} {'a':>8} {'budget':>9} {'runs':>5} {'N':>9} {'cover':>6} {'C':>6} {'worst':>7} {'hw/RMSE':>7} {'CR':>5} {'±C':>5} {'>20':>4}")
+    print(f"{'estimator':12} {'a':>8} {'budget':>9} {'runs':>5} {'N':>9} {'cover':>6} {'C':>6} {'worst':>7} {'hw/RMSE':>7} {'CR':>5} {'±C':>5} {'>20':>4} {'modes':>5} {'>20m':>4}")
     for p in report["points"] + [r for q in qpoints for r in [q] + q.get("qrmc_same_N", [])]:
         budget = p.get("calls", p.get("epsilon", p.get("setting")))
         print(f"{p['estimator']:12} {p['a']:8.4g} {budget:9.4g} {p['runs']:5d} {p['mean_calls']:9.0f} "
               f"{p['coverage']:6.3f} {fmt(p['C'], '6.2f')} {fmt(p['worst_sigma_per_N'], '7.1f')} "
-              f"{fmt(p['calibration'], '7.2f')} {fmt(p.get('cramer_rao_C'), '5.2f')} {fmt(p.get('C_se'), '5.2f')} {fmt(p.get('runs_over_20'), '4d')}")
+              f"{fmt(p['calibration'], '7.2f')} {fmt(p.get('cramer_rao_C'), '5.2f')} {fmt(p.get('C_se'), '5.2f')} {fmt(p.get('runs_over_20'), '4d')} "
+              f"{fmt(p.get('runs_with_mode_note'), '5d')} {fmt(p.get('runs_over_20_with_mode_note'), '4d')}")
 
 
 if __name__ == "__main__":

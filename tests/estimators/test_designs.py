@@ -11,7 +11,7 @@ from scipy.stats import binom, entropy
 from qrmc.run.estimators import Budget, ExactSampler, make_estimator
 from qrmc.run.estimators.angles import angle_from_amplitude
 from qrmc.run.estimators.angles import largest_fitting_n
-from qrmc.run.estimators.chebyshev import check_circuit, startup_circuit
+from qrmc.run.estimators.chebyshev import check_circuit, largest_holding_n, startup_circuit
 from qrmc.run.estimators.posterior import GridPosterior
 from support.dense_posterior import dense_posterior
 
@@ -94,6 +94,32 @@ def test_largest_fitting_n_is_the_largest_odd_n_whose_widened_branch_holds_the_h
     n = largest_fitting_n(t_lo, t_hi, cap, slack, n_floor=1)
     assert n is not None and n % 2 == 1 and n <= max(cap, 1) and fits_brute(n, t_lo, t_hi, slack)
     assert not any(fits_brute(m, t_lo, t_hi, slack) for m in range(n + 2, cap + 1, 2))
+
+
+@pytest.mark.parametrize("records, risk", [
+    ([(0, 40, 20), (2, 10, 5), (6, 6, 3)], 1e-2),       # a = 1/2: hull off the branch centre
+    ([(0, 30, 9), (1, 20, 14), (4, 8, 6)], 1e-2),       # no n >= 3 holds 99%
+    ([(0, 60, 18), (1, 40, 28), (4, 20, 15), (9, 10, 2)], 1e-2),
+    ([(0, 50, 1), (3, 10, 0), (8, 6, 1)], 5e-2),        # near a = 0
+    ([(0, 30, 0), (2, 10, 0), (7, 4, 0)], 1e-2),        # a = 0: the mass piles at t = 0
+])
+def test_largest_holding_n_is_the_largest_odd_n_whose_branch_holds_the_mass(records, risk):
+    # Independent model: the dense posterior's mass in the branch of n around its median.
+    theta, w, _ = dense_posterior(records, 400_001)
+    t = theta / (math.pi / 2)
+    median = t[np.searchsorted(np.cumsum(w), 0.5)]
+
+    def held(n):
+        b = math.floor(n * median)
+        return w[(t >= b / n) & (t <= (b + 1) / n)].sum()
+
+    post = GridPosterior.from_records(records)
+    n = largest_holding_n(post, risk, 10_000) or 1  # None: no n >= 3 holds it (chebae runs n = 1)
+    lo, hi = post.hpd_t(1 - risk)
+    assert n % 2 == 1 and held(n) >= 1 - risk - 2e-3
+    assert not any(held(m) >= 1 - risk + 2e-3 for m in range(n + 2, int(1 / (hi - lo)) + 1, 2))
+    # It is never below the hull rule's n: a hull inside a branch leaves at most risk outside.
+    assert n >= (largest_fitting_n(lo, hi, 10_000) or 1)
 
 
 def test_slack_lets_the_hull_overrun_the_branch_by_at_most_that_much():
@@ -336,7 +362,7 @@ def test_chebae_check_rounds_pull_back_a_run_the_data_pushed_to_an_alias():
 
 @pytest.mark.parametrize("options", [{"check": 0.0}, {"check": 1.0}, {"share": 0.0}, {"share": 1.5},
                                      {"slack": -0.1}, {"slack": 0.5}, {"gap": -1.0}, {"reserve": 1.0},
-                                     {"finish": 0.5}, {"startup": -1}])
+                                     {"finish": 0.5}, {"startup": -1}, {"fit": "hulls"}, {"fit": 1}])
 def test_chebae_refuses_options_outside_their_range(options):
     with pytest.raises(ValueError):
         make_estimator("chebae", **options)

@@ -112,12 +112,14 @@ def test_error_shrinks_with_budget(name):
 
 
 def test_monte_carlo_estimate_is_the_sample_mean():
+    # Under a budget, of all shots; in epsilon mode, of the final stage's fresh shots (the pilot's
+    # only size it: tests/estimators/test_montecarlo.py).
     for budget in (Budget(max_oracle_calls=777), Budget(epsilon=0.02)):
         est = MonteCarlo().estimate(ExactSampler(0.3, np.random.SeedSequence(2)), budget)
-        shots = sum(m for _, m, _ in est.records)
-        ones = sum(h for _, _, h in est.records)
         assert all(k == 0 for k, _, _ in est.records)
+        _, shots, ones = est.records[-1]
         assert est.value == ones / shots
+        assert len(est.records) == (1 if budget.epsilon is None else 2)
 
 
 def test_monte_carlo_wilson_interval_option():

@@ -156,11 +156,19 @@ class CircuitLog:
         self.oracle_calls += cost
         return int(ones)
 
-    def result(self, value: float, low: float, high: float, name: str, notes=()) -> Estimate:
+    def result(self, value: float, low: float, high: float, name: str, notes=(), posterior=None) -> Estimate:
+        """The Estimate of these records; `posterior` (a GridPosterior of them, uniform prior)
+        saves rebuilding it for the note on separate modes."""
         # Clamp only rounding-level excursions; the estimators keep the order themselves.
         value = min(max(float(value), 0.0), 1.0)
         low = min(max(float(low), 0.0), value)
         high = max(min(float(high), 1.0), value)
+        if any(k for k, _, _ in self.records):  # A alone (k = 0) has one mode
+            from .posterior import GridPosterior, mode_note  # posterior builds on this module's peers
+
+            post = posterior if posterior is not None else GridPosterior.from_records(self.records)
+            note = mode_note(post, value, self.budget.confidence, name)
+            notes = tuple(notes) + ((note,) if note else ())
         return Estimate(value, low, high, self.oracle_calls, tuple(self.records), name,
                         self.budget.confidence, tuple(notes))
 

@@ -26,6 +26,8 @@ the rule alone waits at n = 1 for hundreds of shots where a branch end of n = 3 
 lies near the truth (a = 0.3: a median 135 of 10³ calls).
 
 `finish` > 1 caps every circuit at the calls left / `finish` (studied, not kept: it costs C).
+`fit="mass"` asks one branch to hold 1 − alias_risk of the mass, not the whole hull
+(`largest_holding_n`; studied, not kept: no gain at a = 1/2).
 `reserve` keeps that fraction of the calls at n = 1, the one circuit without aliases
 (the third pass' guard against far aliases, now off by default: the check rounds do
 it at a lower price).  `jitter` and `risk_floor` are variants studied and not kept
@@ -42,7 +44,7 @@ from .angles import largest_fitting_n, prob_one
 from .base import Budget, CircuitLog, Estimate, Estimator, Sampler
 from .posterior import SMALL_BUDGET, GridPosterior, posterior_estimate, small_budget_level, small_budget_note
 
-__all__ = ["ChebyshevAE", "MAX_ROUNDS", "check_circuit", "startup_circuit"]
+__all__ = ["ChebyshevAE", "MAX_ROUNDS", "check_circuit", "largest_holding_n", "startup_circuit"]
 
 MAX_ROUNDS = 1_000_000
 GOLDEN = (math.sqrt(5) - 1) / 2
@@ -73,6 +75,29 @@ def check_circuit(post: GridPosterior, t_lo: float, t_hi: float, n_top: float, t
     score = np.minimum(kl_ma, kl_am) / ns
     best = int(np.argmax(score))
     return int(ns[best]) if score[best] > 0 else None
+
+
+def largest_holding_n(post: GridPosterior, risk: float, cap: float, n_floor: int = 3) -> int | None:
+    """Largest odd n in [n_floor, cap] one of whose monotone branches holds 1 − risk of the
+    posterior's mass (the branch around the median), or None.
+
+    The hull rule asks the whole 1 − risk hull to fit, so each side keeps about risk/2: a hull
+    off the branch's centre (always so at a = 1/2, where every odd n centres its branch)
+    fails although the far side has mass to spare."""
+    lo, hi = post.hpd_t(1 - risk)
+    width = hi - lo
+    n_max = int(min(cap, 1.0 / width if width > 0 else math.inf, 2.0**52))
+    n_top = n_max if n_max % 2 == 1 else n_max - 1
+    median = float(post.t[np.searchsorted(np.cumsum(post.w), 0.5)])
+    while n_top >= n_floor:
+        ns = np.arange(n_top, max(n_floor, n_top - 16384) - 1, -2, dtype=float)
+        b = np.floor(ns * median)
+        inside = post.cdf_t((b + 1) / ns) - post.cdf_t(b / ns)
+        fits = inside >= 1 - risk
+        if fits.any():
+            return int(ns[np.argmax(fits)])
+        n_top = int(ns[-1]) - 2
+    return None
 
 
 def startup_circuit(post: GridPosterior, n_rule: int, cap: float, shots: int = 1) -> int:
@@ -106,7 +131,7 @@ class ChebyshevAE(Estimator):
                  miss_factor: float = 0.5, jitter: float = 0.0, risk_floor: float | None = None,
                  reserve: float = 0.0, check: float | None = 1e-4, gap: float = 0.5,
                  slack: float = 0.0, share: float = 0.03, finish: float = 1.0,
-                 startup: int = 15):
+                 startup: int = 15, fit: str = "hull"):
         if shots < 1 or points < 64 or not 0 < alias_risk < 1 or not 0 < miss_factor <= 1:
             raise ValueError("need shots >= 1, points >= 64, 0 < alias_risk < 1, 0 < miss_factor <= 1")
         if not 0 <= jitter < 1:
@@ -130,6 +155,9 @@ class ChebyshevAE(Estimator):
         if not startup >= 0:
             raise ValueError("startup must be >= 0")
         self.startup = int(startup)
+        if fit not in ("hull", "mass"):
+            raise ValueError("fit must be 'hull' or 'mass'")
+        self.fit = fit
 
     def estimate(self, sampler: Sampler, budget: Budget) -> Estimate:
         log = CircuitLog(sampler, budget)
@@ -156,7 +184,10 @@ class ChebyshevAE(Estimator):
                 # sequence (deterministic), so successive n do not share aliases.
                 top = largest_fitting_n(lo, hi, cap, self.slack) or 1
                 cap = max(1.0, top * (1 - self.jitter * ((step * GOLDEN) % 1.0)))
-            n = largest_fitting_n(lo, hi, cap, self.slack) or 1  # n = 1 holds any hull
+            if self.fit == "mass":
+                n = largest_holding_n(post, risk, cap) or 1
+            else:
+                n = largest_fitting_n(lo, hi, cap, self.slack) or 1  # n = 1 holds any hull
             if n <= self.startup:
                 n = startup_circuit(post, n, cap, self.shots)
             shots = self.shots

@@ -33,7 +33,7 @@ from .angles import amplitude_from_angle, branch_of, invert_on_branch, prob_one
 from .base import Budget, CircuitLog, Estimate, Estimator, Sampler
 from .intervals import clopper_pearson, two_sided_z
 from .likelihood import likelihood_region
-from .posterior import GridPosterior, SMALL_BUDGET, small_budget_interval, small_budget_note
+from .posterior import GridPosterior, SMALL_BUDGET, small_budget_level, small_budget_note
 
 __all__ = ["pick_shift", "FasterAE", "MAX_ROUNDS"]
 
@@ -166,21 +166,25 @@ class FasterAE(Estimator):
                 # Repeating the same pair keeps its likelihood peaks where they are, a wrong
                 # one included; a neighbouring k moves the aliases and lets the data decide.
                 k += 1
-        t_hat, low, high, _ = self._interval(log, lo, hi, final_drop, budget.confidence)
+        post = GridPosterior.from_records(log.records)  # for the interval and the note on modes
+        t_hat, low, high, _ = self._interval(log, lo, hi, final_drop, budget.confidence, post)
         notes = ()
         if log.oracle_calls < SMALL_BUDGET:
-            low, high = small_budget_interval(log, budget.confidence)
             notes = (small_budget_note(self.name, log.oracle_calls, budget.confidence),)
-        return log.result(amplitude_from_angle(t_hat), low, high, self.name, notes)
+        return log.result(amplitude_from_angle(t_hat), low, high, self.name, notes, posterior=post)
 
-    def _interval(self, log: CircuitLog, lo: float, hi: float, drop: float, confidence: float):
-        """(t̂, a_low, a_high, half-width in a) of the interval reported at `confidence`."""
+    def _interval(self, log: CircuitLog, lo: float, hi: float, drop: float, confidence: float,
+                  post: GridPosterior | None = None):
+        """(t̂, a_low, a_high, half-width in a) of the interval reported at `confidence`;
+        `post`: the posterior of all of log's records, when already built."""
         t_hat, ci_lo, ci_hi = likelihood_region(log.records, lo, hi, drop)
         low, high = amplitude_from_angle(ci_lo), amplitude_from_angle(ci_hi)
+        if post is None and (self.interval == "posterior" or log.oracle_calls < SMALL_BUDGET):
+            post = GridPosterior.from_records(log.records)
         if self.interval == "posterior":
-            low, high = GridPosterior.from_records(log.records).hpd(1 - (1 - confidence) * self.miss_factor)
+            low, high = post.hpd(1 - (1 - confidence) * self.miss_factor)
         if log.oracle_calls < SMALL_BUDGET:  # what will be reported: epsilon must hold for it
-            low, high = small_budget_interval(log, confidence)
+            low, high = post.hpd(small_budget_level(confidence))
         return t_hat, low, high, (high - low) / 2
 
     @staticmethod

@@ -103,13 +103,18 @@ class IterativeAE(Estimator):
             # few calls: the posterior of a handful of shots under-covers (0 ones in 32 shots at a = 1/16
             # gave [0, 0.058]); the Clopper-Pearson window is sound at any budget
             low, high = amplitude_from_angle(t_lo), amplitude_from_angle(t_hi)
+            try:  # the note on separate modes looks inside the window only, as the interval does
+                post = self._posterior(log, t_lo, t_hi)
+            except ValueError:  # a window of one point at a branch end the data rule out
+                post = None
         else:
-            low, high = self._posterior(log, t_lo, t_hi).hpd(self._level(budget))
+            post = self._posterior(log, t_lo, t_hi)
+            low, high = post.hpd(self._level(budget))
         if self.point == "mle":
             value = amplitude_from_angle(maximize_likelihood(log.records, t_lo, t_hi))
         else:
             value = (amplitude_from_angle(t_lo) + amplitude_from_angle(t_hi)) / 2
-        return log.result(value, low, high, self.name)
+        return log.result(value, low, high, self.name, posterior=post)
 
     def _level_alpha(self, total: float, even: float, n: int, budget: Budget) -> float:
         """Failure probability of the level with n = 2k+1.

@@ -127,7 +127,7 @@ class MaximumLikelihoodAE(Estimator):
         t_hat = likelihood_region(log.records, 0.0, 1.0, z * z / 2)[0]
         if log.oracle_calls < SMALL_BUDGET:
             notes += (small_budget_note(self.name, log.oracle_calls, budget.confidence),)
-        return log.result(amplitude_from_angle(t_hat), low, high, self.name, notes)
+        return log.result(amplitude_from_angle(t_hat), low, high, self.name, notes, posterior=post)
 
     def _bounds(self, post: GridPosterior, log: CircuitLog, level: float, small: float, z: float):
         """The interval on a, both to stop on and to report."""

@@ -15,10 +15,10 @@ from collections import defaultdict
 import numpy as np
 from scipy.special import gammaln, xlog1py, xlogy
 
-from .angles import HALF_PI, amplitude_from_angle, folded_phase
+from .angles import HALF_PI, amplitude_from_angle, angle_from_amplitude, folded_phase
 
-__all__ = ["GridPosterior", "SMALL_BUDGET", "small_budget_interval", "small_budget_level", "small_budget_note", "DROP", "POINTS", "PER_BRANCH",
-           "MAX_POINTS", "posterior_estimate"]
+__all__ = ["GridPosterior", "SMALL_BUDGET", "small_budget_level", "small_budget_note", "DROP", "POINTS", "PER_BRANCH",
+           "MAX_POINTS", "MODE_NOTE_MASS", "mode_note", "posterior_estimate"]
 
 DROP = 20.0       # log-posterior drop that bounds the support (mass e^-20 per point)
 POINTS = 1024     # grid points over the support
@@ -159,6 +159,12 @@ class GridPosterior:
         share = float(self.w[index] @ spread[index]) / total if total > 0 else 0.0
         return float(self.w[index].sum()), float(self.t[index[np.argmax(self.log[index])]]), share, t_main
 
+    def cdf_t(self, x) -> np.ndarray:
+        """Posterior mass below x (each grid point's mass spread over its cell)."""
+        # t lies in [0, 1]: the end cells are clipped there (as in hpd_t), so no mass is below 0.
+        edges = np.clip(np.concatenate(([self.t[0] - self.cell[0] / 2], self.t + self.cell / 2)), 0.0, 1.0)
+        return np.interp(x, edges, np.concatenate(([0.0], np.cumsum(self.w))))
+
     def variance(self) -> float:
         mu = self.w @ self.a
         return float(max(self.w @ (self.a * self.a) - mu * mu, 0.0))
@@ -185,6 +191,25 @@ class GridPosterior:
         if last == self.t.size - 1 and self.t[-1] == 1.0:
             hi = 1.0
         return lo, hi
+
+    def hpd_modes(self, confidence: float) -> list[tuple[float, float, float]]:
+        """The highest-density set holding `confidence` of the mass, split into its separate
+        runs: (t_lo, t_hi, mass) for each, lowest t first.  Two runs are separate when a dip
+        below the set's density, or the gap between two grid windows, lies between them."""
+        order = np.argsort(self.log)[::-1]
+        keep = np.zeros(self.t.size, dtype=bool)
+        keep[order[: int(np.searchsorted(np.cumsum(self.w[order]), confidence)) + 1]] = True
+        # A jump of more than a cell and a half in t: the end of one window, the start of another.
+        split = np.flatnonzero(np.diff(self.t) > 1.5 * np.maximum(self.cell[:-1], self.cell[1:])) + 1
+        modes = []
+        for part in np.split(np.arange(self.t.size), split):
+            flags = np.concatenate(([0], keep[part].astype(np.int8), [0]))
+            edge = np.flatnonzero(np.diff(flags))
+            for i0, i1 in zip(part[edge[::2]], part[edge[1::2] - 1]):
+                lo = max(float(self.t[i0] - self.cell[i0] / 2), 0.0)
+                hi = min(float(self.t[i1] + self.cell[i1] / 2), 1.0)
+                modes.append((lo, hi, float(self.w[i0:i1 + 1].sum())))
+        return modes
 
     def expected_variance(self, ns: np.ndarray) -> np.ndarray:
         """Expected posterior variance of a after one more shot of each candidate n."""
@@ -218,17 +243,45 @@ class GridPosterior:
         return self.w @ (self.a * self.a) - gain
 
 
+MODE_NOTE_MASS = 0.01  # posterior mass in modes away from the value that earns a note
+
+
+def mode_note(post: GridPosterior, value: float, confidence: float, name: str) -> str | None:
+    """A note when the posterior's HPD set at a fifth of the miss rate (99% for 95%) falls into
+    separate modes and those away from the reported value hold at least MODE_NOTE_MASS of the
+    mass, else None.
+
+    The interval is the hull of all modes, so it covers the truth; the value sits in one of
+    them, and an error as large as the interval is then as likely as that mass says (MLAE at
+    a = 1/2, 10³ calls: errors up to 943 σ/N, sixth pass)."""
+    modes = []
+    for lo, hi, mass in post.hpd_modes(1 - (1 - confidence) / 5):
+        # Ripples of one fine circuit inside a broad region are one mode to the user: runs
+        # closer than the wider one's width merge.
+        if modes and lo - modes[-1][1] < max(hi - lo, modes[-1][1] - modes[-1][0]):
+            modes[-1] = (modes[-1][0], hi, modes[-1][2] + mass)
+        else:
+            modes.append((lo, hi, mass))
+    if len(modes) < 2:
+        return None
+    t = float(angle_from_amplitude(value))
+    home = min(range(len(modes)), key=lambda i: max(modes[i][0] - t, t - modes[i][1], 0.0))
+    away = sum(m for i, (_, _, m) in enumerate(modes) if i != home)
+    if away < MODE_NOTE_MASS:
+        return None
+    lows = ", ".join(f"[{amplitude_from_angle(lo):.4g}, {amplitude_from_angle(hi):.4g}]" for lo, hi, _ in modes[:4])
+    more = f" and {len(modes) - 4} more" if len(modes) > 4 else ""
+    return (f"{name}: the posterior has {len(modes)} separate modes ({lows}{more}), aliases the circuits run "
+            f"could not tell apart; {away:.1%} of its mass lies away from the value, which may be off by "
+            f"as much as the interval is wide")
+
+
 SMALL_BUDGET = 300  # below this, fixed few-shot schedules (MLAE, FAE) under-cover at a ≈ 1/2
 
 
 def small_budget_level(confidence: float) -> float:
     """The widened level below SMALL_BUDGET calls: a tenth of the miss rate (99.5% for 95%)."""
     return 1 - (1 - confidence) / 10
-
-
-def small_budget_interval(log, confidence: float) -> tuple[float, float]:
-    """The posterior interval at a tenth of the miss rate: the widening for small budgets."""
-    return GridPosterior.from_records(log.records).hpd(small_budget_level(confidence))
 
 
 def small_budget_note(name: str, calls: int, confidence: float) -> str:
@@ -250,4 +303,4 @@ def posterior_estimate(post: GridPosterior, log, level: float, name: str, notes:
         value, low = 0.0, 0.0
     elif ones == shots:
         value, high = 1.0, 1.0
-    return log.result(value, low, high, name, notes)
+    return log.result(value, low, high, name, notes, posterior=post)
