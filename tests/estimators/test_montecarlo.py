@@ -79,3 +79,10 @@ def test_a_budget_that_ends_in_the_pilot_says_so():
     assert any("before a final stage" in note for note in est.notes)
     enough = make_estimator("mc").estimate(ExactSampler(0.5, np.random.SeedSequence(1)), Budget(epsilon=0.1))
     assert enough.notes == () and len(enough.records) == 2  # the pilot, then the final stage
+
+
+@pytest.mark.slow  # 22 s here: epsilon 0.001 needs a million shots at a = 1/2
+@pytest.mark.parametrize("epsilon", [0.1, 0.01, 0.001])
+def test_epsilon_mode_covers_exactly_on_the_whole_grid(epsilon):
+    for a in (1e-4, 0.01, 0.05, 0.1, 0.3, 0.5, 0.7, 0.9, 1 - 1e-4):
+        assert staged_coverage(a, epsilon, 0.05)["lower"] >= 0.95, a
