@@ -312,6 +312,8 @@ def estimate_cmd(folder, counts_path, confidence, out_dir, as_json):
                f"{doc['out_dir']}/estimates.jsonl, lightmap.npy")
     for warning in doc.get("warnings", []):
         click.echo(f"warning: {warning}")
+    if doc["notes"]:
+        click.echo(f"  {len(doc['notes'])} estimate(s) carry a note in estimates.jsonl, e.g.: {doc['notes'][0]}")
 
 
 @cli.command("reference")

@@ -109,6 +109,21 @@ def test_counts_no_amplitude_explains_get_a_warning(one, tmp_path):
                                                    rel=1e-6)
 
 
+def test_counts_at_one_power_that_alias_carry_the_mode_note(one, tmp_path):
+    # n = 3 at p = 1/2 alone: a = sin²(π/12), 1/2 and sin²(5π/12) explain the counts equally.
+    name = first_file(one)
+    path = write(tmp_path, doc([{"file": name, "k": 1, "counts": {"0": 10, "1": 10}}]))
+    res = CliRunner().invoke(cli, ["estimate", one, "--counts", path, "-o", str(tmp_path / "e")])
+    assert res.exit_code == 0 and "carry a note" in res.output and "separate modes" in res.output
+    rec = json.loads(open(tmp_path / "e" / "estimates.jsonl").readline())
+    assert "3 separate modes" in rec["notes"][0] and "warning" not in rec
+    # With the power-0 counts that pin a down there is one mode, and no note.
+    path = write(tmp_path, doc([{"file": name, "k": 0, "counts": {"0": 150, "1": 150}},
+                                {"file": name, "k": 1, "counts": {"0": 10, "1": 10}}]), "d.json")
+    out = estimate_folder(one, path, str(tmp_path / "f"))
+    assert out["notes"] == [] and "notes" not in out["records"][0]
+
+
 def test_consistent_counts_fit_without_a_warning(one, tmp_path):
     name = first_file(one)
     rng = np.random.default_rng(7)

@@ -140,7 +140,7 @@ def estimate_folder(folder, counts_path, out_dir=None, confidence: float = 0.95)
     default = out_dir is None
     out_dir = os.fspath(out_dir or os.path.join(os.fspath(folder), "estimate"))
     check_results_folder(os.fspath(folder), out_dir, default=default, names=OUTPUT_NAMES)
-    records, warnings = [], []
+    records, warnings, notes = [], [], []
     for name, recs in counts.items():
         e = by_file[name]
         a, low, high, calls, fit = _estimate(recs, confidence)
@@ -149,6 +149,10 @@ def estimate_folder(folder, counts_path, out_dir=None, confidence: float = 0.95)
                "value_ci": [e.value_offset + e.value_scale * low, e.value_offset + e.value_scale * high],
                "oracle_calls": calls,
                "records": [list(r) for r in recs], "estimator": "mle-counts", "fit": fit}
+        note = _mode_note(recs, a, confidence)
+        if note:  # aliases: counts at a few powers are where they occur
+            rec["notes"] = [note]
+            notes.append(f"{name}: {note}")
         if fit is not None and fit["p_value"] < FIT_ALPHA:
             rec["warning"] = (f"no single amplitude explains these counts (deviance {fit['deviance']:.4g} on "
                               f"{fit['df']} df, p = {fit['p_value']:.2g}); the interval is not trustworthy: "
@@ -162,4 +166,13 @@ def estimate_folder(folder, counts_path, out_dir=None, confidence: float = 0.95)
     else:
         save_npy_atomic(os.path.join(out_dir, "lightmap.npy"), assemble_lightmap(manifest["scene"]["size"], records))
     return {"out_dir": out_dir, "estimated": len(records), "without_counts": len(entries) - len(records),
-            "warnings": warnings, "records": records}
+            "warnings": warnings, "notes": notes, "records": records}
+
+
+def _mode_note(records, a: float, confidence: float) -> str | None:
+    """The estimators' note on separate posterior modes (posterior.mode_note), for counted records."""
+    if not any(k for k, _, _ in records):
+        return None
+    from qrmc.run.estimators.posterior import GridPosterior, mode_note
+
+    return mode_note(GridPosterior.from_records(records), a, confidence, "mle-counts")

@@ -72,13 +72,41 @@ def test_budget_mode_is_one_clopper_pearson_interval():
     assert fixed_coverage(0.3, 777, 0.05) >= 0.95
 
 
-def test_a_budget_that_ends_in_the_pilot_says_so():
-    est = make_estimator("mc").estimate(ExactSampler(0.5, np.random.SeedSequence(1)),
-                                        Budget(epsilon=0.001, max_oracle_calls=100))
-    assert est.oracle_calls == 100 and len(est.records) == 1
-    assert any("before a final stage" in note for note in est.notes)
+def test_a_budget_too_small_for_epsilon_runs_as_the_budget_alone():
+    # Not a pilot thrown away and a final stage of a few shots (a one-shot value of 1.0 at a = 1/2,
+    # epsilon 0.1, 27 calls, before the review).
+    for calls in (27, 101, 5000):
+        for a in (0.5, 0.01):
+            both = make_estimator("mc").estimate(ExactSampler(a, np.random.SeedSequence(1)),
+                                                 Budget(epsilon=0.01, max_oracle_calls=calls))
+            alone = make_estimator("mc").estimate(ExactSampler(a, np.random.SeedSequence(1)),
+                                                  Budget(max_oracle_calls=calls))
+            assert both == alone and both.oracle_calls == calls
     enough = make_estimator("mc").estimate(ExactSampler(0.5, np.random.SeedSequence(1)), Budget(epsilon=0.1))
     assert enough.notes == () and len(enough.records) == 2  # the pilot, then the final stage
+
+
+class Scripted:
+    """Ones for the pilot's shots, then half of every later stage's: a final stage that lands
+    nearer 1/2 than the pilot said, so another, stricter stage is needed."""
+
+    def __init__(self):
+        self.calls = 0
+
+    def sample(self, k, shots):
+        self.calls += 1
+        return 0 if self.calls == 1 else shots // 2
+
+
+def test_a_budget_that_cuts_the_last_stage_short_says_so():
+    worst = shots_for_half_width(clopper_pearson, 0.5, 0.1, 0.05 * 0.99)
+    budget = Budget(epsilon=0.1, max_oracle_calls=26 + worst)
+    est = make_estimator("mc").estimate(Scripted(), budget)
+    assert est.oracle_calls <= budget.max_oracle_calls and len(est.records) == 3
+    assert any("cut the last stage" in note for note in est.notes)
+    # Without the budget the third stage runs whole, at 1% of the miss rate, and is narrow enough.
+    free = make_estimator("mc").estimate(Scripted(), Budget(epsilon=0.1))
+    assert free.notes == () and free.half_width <= 0.1 and len(free.records) == 3
 
 
 @pytest.mark.slow  # 22 s here: epsilon 0.001 needs a million shots at a = 1/2

@@ -254,6 +254,8 @@ def mode_note(post: GridPosterior, value: float, confidence: float, name: str) -
     The interval is the hull of all modes, so it covers the truth; the value sits in one of
     them, and an error as large as the interval is then as likely as that mass says (MLAE at
     a = 1/2, 10³ calls: errors up to 943 σ/N, sixth pass)."""
+    if post.counts and max(post.counts) * float(post.cell.max()) > 0.5:
+        return None  # fewer than two grid points per branch of the finest circuit: no modes to name
     modes = []
     for lo, hi, mass in post.hpd_modes(1 - (1 - confidence) / 5):
         # Ripples of one fine circuit inside a broad region are one mode to the user: runs
