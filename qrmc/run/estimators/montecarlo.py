@@ -41,13 +41,13 @@ class MonteCarlo(Estimator):
     With a call budget every call is one shot.  With epsilon, pilot shots (doubling batches
     from `batch`) only bound p(1 − p); then a final stage of fresh shots, as many as the
     pilot's bound says an interval at most 2·epsilon wide needs, gives value and interval.
-    Stopping on the interval of all shots as they come (the design before the seventh pass)
-    picks the runs whose interval happens to be narrow: 0.941 exact coverage at a = 1/2,
-    epsilon 0.1 (benchmarks/mc_coverage.py).  A call budget below what epsilon needs at a = 1/2
-    makes the run the budget's: one interval of all its shots.  The final stage's shots are drawn after its
-    size is fixed, so its interval holds its level; should it still be too wide (its ones
-    nearer 1/2 than the pilot's bound) another fresh stage follows, at RESERVE times the
-    level's miss rate, so all stages together miss at most the budget's rate.
+    The final stage's shots are drawn after its size is fixed, so its interval holds its
+    level; should it still be too wide (its ones nearer 1/2 than the pilot's bound) another
+    fresh stage follows, at RESERVE times the level's miss rate, so all stages together miss
+    at most the budget's rate.  Stopping on the interval of all shots as they come (the design
+    before the seventh pass) picks the runs whose interval happens to be narrow: 0.941 exact
+    coverage at a = 1/2, epsilon 0.1 (benchmarks/mc_coverage.py).  A call budget below what
+    epsilon needs at a = 1/2 makes the run the budget's: one interval of all its shots.
     """
 
     name = "mc"
