@@ -8,6 +8,7 @@ seventh pass (stop at the first look of 100, 200, 400, ... shots whose interval 
 at most 2·epsilon wide) is computed beside today's (a pilot, then a fresh final stage).
 
     python benchmarks/mc_coverage.py --json docs/data/mc_exact_coverage.json
+    python benchmarks/mc_coverage.py --plot docs/img/mc_coverage.png      # 250 amplitudes, 1.5 minutes
 """
 from __future__ import annotations
 
@@ -127,12 +128,45 @@ def sequential_coverage(a: float, epsilon: float, alpha: float, batch: int = 100
     return {"coverage": covered, "mean_calls": calls, "unstopped": float(going.sum()), "stops": stops}
 
 
+def plot(path: str, alpha: float, points: int = 250) -> dict:
+    """Exact coverage of both epsilon-mode designs over a in (0, 1/2] (the other half mirrors it);
+    returns each epsilon's lowest coverage, before and now."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    grid = np.linspace(0.002, 0.5, points)
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.6), sharey=True)
+    lowest = {}
+    for ax, eps in zip(axes, (0.1, 0.01)):
+        old = [sequential_coverage(a, eps, alpha)["coverage"] for a in grid]
+        new = [staged_coverage(a, eps, alpha)["lower"] for a in grid]
+        lowest[eps] = (min(old), min(new))
+        ax.plot(grid, old, lw=0.8, color="tab:red", label="doubling, stopped on all shots (before)")
+        ax.plot(grid, new, lw=0.8, color="tab:blue", label="pilot + fresh final stage (now)")
+        ax.axhline(1 - alpha, color="k", lw=0.6, ls="--")
+        ax.set_title(f"mc, epsilon {eps}: exact coverage")
+        ax.set_xlabel("a")
+    axes[0].set_ylabel("coverage")
+    axes[0].set_ylim(0.92, 1.0)
+    axes[0].legend(loc="upper right", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    return lowest
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", default="docs/data/mc_exact_coverage.json")
     parser.add_argument("--confidence", type=float, default=0.95)
+    parser.add_argument("--plot", default=None,
+                        help="instead of the table, draw both designs' coverage over a fine grid of a to this PNG")
     args = parser.parse_args(argv)
     alpha = 1 - args.confidence
+    if args.plot:
+        for eps, (old, new) in plot(args.plot, alpha).items():
+            print(f"epsilon {eps}: lowest coverage on the grid {old:.4f} before, {new:.4f} now")
+        return
     rows = []
     for a in AMPLITUDES:
         for n in BUDGETS:
