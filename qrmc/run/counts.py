@@ -22,6 +22,7 @@ from qrmc.files.jsondoc import read_json_document
 from qrmc.run.estimators.angles import amplitude_from_angle, prob_one
 from qrmc.run.estimators.intervals import two_sided_z
 from qrmc.run.estimators.likelihood import likelihood_region, pooled
+from qrmc.run.estimators.posterior import GridPosterior, mode_note
 
 __all__ = ["COUNTS_FORMAT", "MAX_K", "MAX_SHOTS", "FIT_ALPHA", "read_counts", "estimate_from_records",
            "goodness_of_fit", "estimate_folder"]
@@ -173,6 +174,4 @@ def _mode_note(records, a: float, confidence: float) -> str | None:
     """The estimators' note on separate posterior modes (posterior.mode_note), for counted records."""
     if not any(k for k, _, _ in records):
         return None
-    from qrmc.run.estimators.posterior import GridPosterior, mode_note
-
     return mode_note(GridPosterior.from_records(records), a, confidence, "mle-counts")

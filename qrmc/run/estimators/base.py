@@ -9,6 +9,7 @@ from typing import ClassVar, Protocol, runtime_checkable
 import numpy as np
 
 from .angles import angle_from_amplitude, prob_one
+from .posterior import GridPosterior, mode_note
 
 __all__ = ["circuit_cost", "Estimate", "Sampler", "ExactSampler", "Budget", "CircuitLog", "Estimator"]
 
@@ -164,8 +165,6 @@ class CircuitLog:
         low = min(max(float(low), 0.0), value)
         high = max(min(float(high), 1.0), value)
         if any(k for k, _, _ in self.records):  # A alone (k = 0) has one mode
-            from .posterior import GridPosterior, mode_note  # posterior builds on this module's peers
-
             post = posterior if posterior is not None else GridPosterior.from_records(self.records)
             note = mode_note(post, value, self.budget.confidence, name)
             notes = tuple(notes) + ((note,) if note else ())

@@ -77,14 +77,15 @@ def check_circuit(post: GridPosterior, t_lo: float, t_hi: float, n_top: float, t
     return int(ns[best]) if score[best] > 0 else None
 
 
-def largest_holding_n(post: GridPosterior, risk: float, cap: float, n_floor: int = 3) -> int | None:
+def largest_holding_n(post: GridPosterior, risk: float, cap: float, n_floor: int = 3,
+                      hull: tuple[float, float] | None = None) -> int | None:
     """Largest odd n in [n_floor, cap] one of whose monotone branches holds 1 − risk of the
     posterior's mass (the branch around the median), or None.
 
     The hull rule asks the whole 1 − risk hull to fit, so each side keeps about risk/2: a hull
     off the branch's centre (always so at a = 1/2, where every odd n centres its branch)
-    fails although the far side has mass to spare."""
-    lo, hi = post.hpd_t(1 - risk)
+    fails although the far side has mass to spare.  `hull`: post.hpd_t(1 − risk), when known."""
+    lo, hi = hull if hull is not None else post.hpd_t(1 - risk)
     width = hi - lo
     n_max = int(min(cap, 1.0 / width if width > 0 else math.inf, 2.0**52))
     n_top = n_max if n_max % 2 == 1 else n_max - 1
@@ -185,7 +186,7 @@ class ChebyshevAE(Estimator):
                 top = largest_fitting_n(lo, hi, cap, self.slack) or 1
                 cap = max(1.0, top * (1 - self.jitter * ((step * GOLDEN) % 1.0)))
             if self.fit == "mass":
-                n = largest_holding_n(post, risk, cap) or 1
+                n = largest_holding_n(post, risk, cap, hull=(lo, hi)) or 1
             else:
                 n = largest_fitting_n(lo, hi, cap, self.slack) or 1  # n = 1 holds any hull
             if n <= self.startup:
