@@ -27,6 +27,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from qrmc.run.estimators import Budget, ExactSampler, make_estimator  # noqa: E402
+from qrmc.run.estimators.angles import information  # noqa: E402
 
 NAMES = ["bae", "fae", "iqae", "mlae", "mc"]
 QUANTUM = {"bae", "fae", "iqae", "mlae"}
@@ -40,8 +41,9 @@ def measure(estimator, make_sampler, a, budget, seeds):
         errors.append(est.value - a)
         calls.append(est.oracle_calls)
         covered += est.ci_low <= a <= est.ci_high
-        # Cramér–Rao value of C for the circuits this run chose: Fisher 4·m·(2k+1)² in θ.
-        bound.append(est.oracle_calls / math.sqrt(sum(m * (2 * k + 1) ** 2 for k, m, _ in est.records)))
+        # Cramér–Rao value of C for the circuits this run chose: Fisher 4·m·(2k+1)² in θ (a diluted
+        # circuit's times its efficiency).
+        bound.append(est.oracle_calls / math.sqrt(information(est.records, a)))
     errors = np.array(errors)
     rmse = float(np.sqrt(np.mean(errors ** 2)))
     mean_calls = float(np.mean(calls))

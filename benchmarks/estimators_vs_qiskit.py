@@ -37,6 +37,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from qrmc.run.estimators import Budget, ExactSampler, make_estimator  # noqa: E402
+from qrmc.run.estimators.angles import information  # noqa: E402
 
 AMPLITUDES = [0.0, 1e-4, 0.01, 0.05, 0.1, 0.3, 0.5, 0.7, 0.9, 1 - 1e-4, 1.0]
 BUDGETS = [100, 1000, 10_000, 100_000]
@@ -101,7 +102,7 @@ def qrmc_runs(task) -> dict:
         out["calls"].append(est.oracle_calls)
         out["covered"].append(est.ci_low <= a <= est.ci_high)
         out["widths"].append(est.half_width)
-        out["info"].append(sum(m * (2 * k + 1) ** 2 for k, m, _ in est.records))
+        out["info"].append(information(est.records, a))
         out["rounds"].append(len(est.records))  # circuits submitted: one job each on a device
         out["notes"] += bool(getattr(est, "notes", ()))
         out["mode_noted"].append(any("separate modes" in note for note in est.notes))
@@ -134,7 +135,8 @@ def merge_point(task, parts) -> dict:
     info = np.array([x for part in parts for x in part.get("info", [])], dtype=float)
     if info.size and info.min() > 0:
         # The C an efficient estimator reaches on the circuits the runs chose:
-        # RMSE_a = sqrt(a(1-a) / Σ m n²) per run (Fisher information π²n² per shot in t).
+        # RMSE_a = sqrt(a(1-a) / Σ m n²) per run (Fisher information π²n² per shot in t; a diluted
+        # circuit's times its efficiency, angles.information).
         point["cramer_rao_C"] = float(point["mean_calls"] * np.sqrt(np.mean(1 / info)))
     if kind == "epsilon":
         point["hit_epsilon"] = float(np.mean(np.array(raw["widths"]) <= value * (1 + 1e-9)))

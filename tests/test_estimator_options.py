@@ -43,7 +43,7 @@ def test_an_option_reaches_the_estimator_and_is_recorded(src, tmp_path):
     for r in live:
         assert r["estimator_options"] == {"shots": 4}
         # All but the last round (the calls left may not buy 4) are 4 shots: the default takes 1.
-        assert {m for _, m, _ in r["records"][:-1]} == {4}
+        assert {rec[1] for rec in r["records"][:-1]} == {4}
     # The same estimator built by hand on the runner's stream (exact mode, pixel index 0) gives
     # the same circuits.
     first = recs[0]
@@ -161,25 +161,25 @@ def test_key_value_numbers_survive_exactly(x):
 
 
 def test_results_of_another_design_are_recomputed_not_mixed(src, tmp_path):
-    # chebae's design changed in the fourth and fifth passes and mlae's in the sixth: a run folder
+    # chebae's design changed in the fourth, fifth and eighth passes and mlae's in the sixth: a run folder
     # resumed after an upgrade must not mix its old results with the new design's.
     out = tmp_path / "r"
     opts = RunSettings(epsilon=None, max_oracle_calls=300)
     run_folder(src, opts, str(out))
     lines = (out / "results.jsonl").read_text().splitlines()
     recs = [json.loads(line) for line in lines]
-    assert {r["estimator_design"] for r in recs} == {3}
+    assert {r["estimator_design"] for r in recs} == {4}
     old, older, odd = dict(recs[0]), dict(recs[1]), dict(recs[2])
-    old["estimator_design"] = 2
+    old["estimator_design"] = 3
     del older["estimator_design"]  # written before the field existed: design 1
-    odd["estimator_design"] = 3.0  # not a whole number as qrmc writes it
+    odd["estimator_design"] = 4.0  # not a whole number as qrmc writes it
     lines[0], lines[1], lines[2] = json.dumps(old), json.dumps(older), json.dumps(odd)
     (out / "results.jsonl").write_text("\n".join(lines) + "\n")
     res = run_folder(src, opts, str(out))
     why = "made by another design of chebae (an earlier qrmc)"
     assert res.recomputed == {old["file"]: why, older["file"]: why, odd["file"]: why}
     again = [json.loads(line) for line in (out / "results.jsonl").read_text().splitlines()]
-    assert {r["estimator_design"] for r in again} == {3} and len(again) == len(recs)
+    assert {r["estimator_design"] for r in again} == {4} and len(again) == len(recs)
 
 
 def test_an_estimator_of_design_1_resumes_results_written_before_the_field(src, tmp_path):

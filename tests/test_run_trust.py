@@ -11,6 +11,9 @@ import sys
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from hypothesis import given
+from hypothesis import settings as hypothesis_settings
+from hypothesis import strategies as st
 
 from conftest import ROOT, scene_path
 from qrmc.cli import cli
@@ -520,3 +523,41 @@ def test_the_atomic_writers_are_gone_from_their_old_homes():
         names = {n.name for n in ast.walk(tree) if isinstance(n, ast.FunctionDef)}
         assert not ({("np", "save"), ("os", "replace"), ("tempfile", "mkstemp")} & calls), rel  # by hand
         assert not ({"_atomic", "_save_npy"} & names), rel
+
+
+def _diluted_run(src, out):
+    settings = RunSettings(epsilon=None, max_oracle_calls=2000, seed=1)  # chebae: diluted past its startup
+    res = run_folder(src, settings, str(out))
+    return settings, res, (out / "results.jsonl").read_text().splitlines()
+
+
+def test_results_with_diluted_circuits_resume_and_tampered_ones_are_recomputed(src, tmp_path):
+    out = tmp_path / "r"
+    settings, first, lines = _diluted_run(src, out)
+    rec = next(json.loads(line) for line in lines if any(len(c) == 5 for c in json.loads(line)["records"]))
+    name, at = rec["file"], next(j for j, c in enumerate(rec["records"]) if len(c) == 5)
+    again = run_folder(src, settings, str(out))
+    assert again.simulations == 0 and not again.recomputed  # every scale read back exactly
+    for field, bad in ((3, 1.0), (3, 0.0), (3, 1), (3, -0.5), (3, "0.9"), (4, 2), (4, True), (4, 0.0)):
+        lines = (out / "results.jsonl").read_text().splitlines()
+        i = next(j for j, line in enumerate(lines) if json.loads(line)["file"] == name)
+        rec = json.loads(lines[i])
+        rec["records"][at][field] = bad
+        lines[i] = json.dumps(rec)
+        (out / "results.jsonl").write_text("\n".join(lines) + "\n")
+        assert name in run_folder(src, settings, str(out)).recomputed, (field, bad)
+
+
+@given(st.lists(st.one_of(st.integers(-2, 40), st.floats(-1, 2), st.just(math.nan), st.booleans(), st.text(max_size=2)),
+                min_size=0, max_size=6))
+@hypothesis_settings(max_examples=500, deadline=None)
+def test_a_circuit_record_is_accepted_only_in_one_of_its_two_shapes(record):
+    from qrmc.run.results import _circuit_record
+
+    def whole(x):
+        return type(x) is int
+    plain = len(record) >= 3 and all(map(whole, record[:3])) and record[0] >= 0 and record[1] >= 1 \
+        and 0 <= record[2] <= record[1]
+    expected = plain and (len(record) == 3 or len(record) == 5 and type(record[3]) is float
+                          and 0 < record[3] < 1 and type(record[4]) is int and record[4] in (0, 1))
+    assert _circuit_record(record) == expected

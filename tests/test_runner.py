@@ -126,7 +126,7 @@ def test_results_are_complete_and_deduplicated(tiny_dir, tmp_path):
     assert lm.shape == (4, 4, 3)
     for r in res.records:
         assert 0 <= r["ci"][0] <= r["estimate"] <= r["ci"][1] <= 1
-        assert r["oracle_calls"] == sum(m * (2 * k + 1) for k, m, _ in r["records"])
+        assert r["oracle_calls"] == sum(rec[1] * (2 * rec[0] + 1) for rec in r["records"])
         assert r["value"] == pytest.approx(r["estimate"] * 2.0)  # tiny2d: s = 2, emission scale 1
         assert abs(r["estimate"] - r["exact_a"]) <= max(0.02, r["ci"][1] - r["ci"][0])
         assert lm[tuple(r["pixel"]) + ("rgb".index(r["channel"]),)] == r["value"]
@@ -251,3 +251,25 @@ def test_noise_model_runs_in_circuit_mode_only(tmp_path):
     bad.write_text("not json")
     with pytest.raises(InputError, match="noise model"):
         run_folder(src, RunSettings(mode="circuit", noise=str(bad)))
+
+
+def test_circuit_sampler_matches_the_diluted_grover_law(tiny_dir):
+    from qiskit.quantum_info import Statevector
+    from qrmc.run.grover import diluted_oracle
+    sim, oracle, objective = _sampled_oracle(tiny_dir)
+    a = sim.probability(oracle, objective)
+    circuits = GroverCircuits(sim, oracle, objective)
+    sampler = CircuitSampler(circuits, np.random.SeedSequence(2))
+    shots = 4000
+    for scale, good in ((0.9, 1), (0.95, 0), (0.9, 1)):  # the last one again: from the kept oracle
+        theta = math.asin(math.sqrt(scale * (a if good else 1 - a)))
+        for k in (0, 3, 1, 4):
+            p = math.sin((2 * k + 1) * theta) ** 2
+            ones = sampler.sample_diluted(k, shots, scale, good)
+            assert abs(ones - shots * p) < 5 * (math.sqrt(shots * p * (1 - p)) + 1), (scale, good, k)
+    # the kept states are those of Q^k A_s run from zero
+    diluted, obj = diluted_oracle(oracle, objective, 0.9, 1)
+    kept = circuits.diluted(0.9, 1).kept_states()
+    direct = Statevector(grover_power(diluted, obj, 4).remove_final_measurements(inplace=False))
+    assert np.allclose(kept[4], direct.data, atol=1e-10)
+    assert sorted(circuits._diluted) == [(0.9, 1), (0.95, 0)]

@@ -6,12 +6,14 @@ Q = -(reflection), a global phase that no measurement sees.
 
 from __future__ import annotations
 
+import math
+
 from qiskit import QuantumCircuit
 from qiskit.circuit.library import MCPhaseGate
 
 from qrmc.errors import InputError
 
-__all__ = ["grover_operator", "grover_power", "repeat"]
+__all__ = ["diluted_oracle", "grover_operator", "grover_power", "repeat"]
 
 
 def _reflect_zero(n: int) -> QuantumCircuit:
@@ -33,6 +35,25 @@ def grover_operator(a: QuantumCircuit, objective: int) -> QuantumCircuit:
     q.compose(_reflect_zero(n), inplace=True)
     q.compose(a, inplace=True)
     return q
+
+
+def diluted_oracle(a: QuantumCircuit, objective: int, scale: float, good: int) -> tuple[QuantumCircuit, int]:
+    """(A_s, its objective): A, then a rotation of one new qubit controlled by objective = `good`, so
+    Pr(new qubit = 1) = scale·a (good = 1) or scale·(1 − a) (good = 0), with A's single call.
+
+    Q^k A_s measures sin²((2k+1)θ_s) with sin²θ_s that diluted amplitude: its branches sit where
+    chebae needs them, off those of Q^k A (docs/estimators.md, eighth pass)."""
+    if not 0.0 < scale <= 1.0 or good not in (0, 1):
+        raise InputError("a diluted oracle needs 0 < scale <= 1 and good in {0, 1}")
+    n = a.num_qubits
+    out = QuantumCircuit(n + 1, name="A_s")
+    out.compose(a, qubits=range(n), inplace=True)
+    if not good:
+        out.x(objective)
+    out.cry(2.0 * math.asin(math.sqrt(scale)), objective, n)
+    if not good:
+        out.x(objective)
+    return out, n
 
 
 def repeat(qc: QuantumCircuit, times: int) -> QuantumCircuit:

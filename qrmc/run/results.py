@@ -39,6 +39,14 @@ def _int(x) -> bool:
     return isinstance(x, int) and not isinstance(x, bool)
 
 
+def _circuit_record(r) -> bool:
+    """[k, shots, ones] of Q^k A, or [k, shots, ones, scale, good] of Q^k A_s (a diluted oracle)."""
+    if not (isinstance(r, list) and len(r) in (3, 5) and all(map(_int, r[:3])) and r[0] >= 0 and r[1] >= 1
+            and 0 <= r[2] <= r[1]):
+        return False
+    return len(r) == 3 or (isinstance(r[3], float) and 0.0 < r[3] < 1.0 and _int(r[4]) and r[4] in (0, 1))
+
+
 def verify_record(rec: dict, entry, settings: dict) -> str | None:
     """None if `rec` is a result of `entry` (an OracleEntry) under `settings`; else why not."""
     if rec.get("pixel") != list(entry.pixel) or rec.get("channel") != entry.channel:
@@ -54,12 +62,11 @@ def verify_record(rec: dict, entry, settings: dict) -> str | None:
     if current is not None and (not _int(design) or design != current.design):
         return f"made by another design of {settings.get('estimator')} (an earlier qrmc)"
     circuits = rec.get("records")
-    if not isinstance(circuits, list) or not circuits or not all(
-            isinstance(r, list) and len(r) == 3 and all(map(_int, r)) and r[0] >= 0 and r[1] >= 1
-            and 0 <= r[2] <= r[1] for r in circuits):
-        return "its circuit records are not [k >= 0, shots >= 1, 0 <= ones <= shots]"
+    if not isinstance(circuits, list) or not circuits or not all(map(_circuit_record, circuits)):
+        return ("its circuit records are not [k >= 0, shots >= 1, 0 <= ones <= shots] "
+                "(with scale in (0, 1) and good in {0, 1} for a diluted circuit)")
     calls = rec.get("oracle_calls")
-    if not _int(calls) or calls != sum(m * (2 * k + 1) for k, m, _ in circuits):
+    if not _int(calls) or calls != sum(r[1] * (2 * r[0] + 1) for r in circuits):
         return "oracle_calls does not match its circuit records"
     if settings.get("max_oracle_calls") is not None and calls > settings["max_oracle_calls"]:
         return "more oracle calls than the budget"

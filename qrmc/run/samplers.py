@@ -8,12 +8,14 @@ from collections import OrderedDict
 import numpy as np
 
 from .estimators import ExactSampler
-from .grover import grover_operator, repeat
+from .estimators.base import check_dilution
+from .grover import diluted_oracle, grover_operator, repeat
 
 __all__ = ["GroverCircuits", "CircuitSampler", "ExactSampler", "MODES", "STATE_CACHE_BYTES"]
 
 MODES = ("exact", "circuit")
 STATE_CACHE_BYTES = 256 * 2**20  # per oracle: 128 statevectors of 17 qubits
+DILUTED_KEPT = 4  # diluted oracles kept per oracle (chebae mostly repeats its last one)
 
 
 class GroverCircuits:
@@ -37,7 +39,9 @@ class GroverCircuits:
         self.max_states = max(1, max_state_bytes // (16 * 2**oracle.num_qubits))
         self._states: OrderedDict[int, np.ndarray] = OrderedDict()
         self._circuits: dict[int, object] = {}
-        self.iterations = 0  # Grover iterations simulated, for benchmarks
+        self._diluted: OrderedDict[tuple[float, int], GroverCircuits] = OrderedDict()
+        self._max_state_bytes = max_state_bytes
+        self.iterations = 0  # Grover iterations simulated, for benchmarks (diluted ones included)
 
     def kept_states(self) -> dict[int, np.ndarray]:
         """The statevectors Q^k A|0...0> kept so far, by k."""
@@ -69,6 +73,28 @@ class GroverCircuits:
         return ones
 
 
+    def diluted(self, scale: float, good: int) -> GroverCircuits:
+        """The circuits Q^k A_s of the diluted oracle (`grover.diluted_oracle`), kept for the
+        DILUTED_KEPT most recent (scale, good); they share this oracle's state budget."""
+        key = (float(scale), int(good))
+        if key not in self._diluted:
+            oracle, objective = diluted_oracle(self.oracle, self.objective, scale, good)
+            self._diluted[key] = GroverCircuits(
+                self.simulator, self.simulator.prepare(oracle), objective, reuse_states=self.reuse_states,
+                max_state_bytes=self._max_state_bytes // DILUTED_KEPT)
+            while len(self._diluted) > DILUTED_KEPT:
+                self._diluted.popitem(last=False)
+        self._diluted.move_to_end(key)
+        return self._diluted[key]
+
+    def ones_diluted(self, k: int, shots: int, seed: int, scale: float, good: int) -> int:
+        circuits = self.diluted(scale, good)
+        before = circuits.iterations
+        ones = circuits.ones(k, shots, seed)
+        self.iterations += circuits.iterations - before
+        return ones
+
+
 class CircuitSampler:
     """Each call runs Q^k A for `shots` shots with its own seed, spawned from the pixel's stream."""
 
@@ -80,3 +106,9 @@ class CircuitSampler:
         (child,) = self.seed_seq.spawn(1)
         seed = int(child.generate_state(1, dtype=np.uint32)[0])
         return self.circuits.ones(k, shots, seed)
+
+    def sample_diluted(self, k: int, shots: int, scale: float, good: int) -> int:
+        check_dilution(scale, good)
+        (child,) = self.seed_seq.spawn(1)
+        seed = int(child.generate_state(1, dtype=np.uint32)[0])
+        return self.circuits.ones_diluted(k, shots, seed, scale, good)

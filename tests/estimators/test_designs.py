@@ -64,8 +64,8 @@ def test_hpd_in_t_is_the_hpd_in_a_mapped_back():
 
 
 def test_chebae_runs_the_largest_circuit_whose_branch_holds_the_interval():
-    # The rule alone: no slack, no startup, check or reserve rounds between the steps.
-    est = make_estimator("chebae", alias_risk=1e-3, slack=0.0, check=None, startup=0).estimate(
+    # The rule alone: no slack, no startup, check, reserve or diluted rounds between the steps.
+    est = make_estimator("chebae", alias_risk=1e-3, slack=0.0, check=None, startup=0, dilute=False).estimate(
         ExactSampler(0.3, 7), Budget(max_oracle_calls=1000))
     ns = [2 * k + 1 for k, _, _ in est.records]
     # Not tied to a growth ratio: some step grows n by less than 2 (IQAE's min_ratio).
@@ -123,7 +123,7 @@ def test_largest_holding_n_is_the_largest_odd_n_whose_branch_holds_the_mass(reco
 
 
 def test_slack_lets_the_hull_overrun_the_branch_by_at_most_that_much():
-    est = make_estimator("chebae", check=None, slack=0.1, startup=0).estimate(
+    est = make_estimator("chebae", check=None, slack=0.1, startup=0, dilute=False).estimate(
         ExactSampler(0.5, 3), Budget(max_oracle_calls=3000))
     ns = [2 * k + 1 for k, _, _ in est.records]
     overran = 0
@@ -198,11 +198,11 @@ def test_chebae_startup_leaves_n_1_early_and_costs_less_at_a_03():
     def runs(**options):
         out = [make_estimator("chebae", **options).estimate(
             ExactSampler(a, np.random.SeedSequence([s, 20261216])), Budget(max_oracle_calls=calls)) for s in seeds]
-        first = [next(i for i, (k, _, _) in enumerate(e.records) if k) for e in out]
+        first = [next(i for i, r in enumerate(e.records) if r[0]) for e in out]
         c = math.sqrt(np.mean([(e.value - a) ** 2 for e in out])) * calls / math.sqrt(a * (1 - a))
         return first, c
 
-    first_rule, c_rule = runs(startup=0)
+    first_rule, c_rule = runs(startup=0, dilute=False)
     first, c = runs()
     assert np.median(first_rule) > 100 and max(first) <= 25
     assert c <= 5.0 < c_rule
@@ -213,14 +213,14 @@ def test_chebae_finish_leaves_room_for_that_many_rounds_of_the_last_circuit(fini
     calls = 3000
     est = make_estimator("chebae", finish=finish).estimate(ExactSampler(0.3, 11), Budget(max_oracle_calls=calls))
     spent = 0
-    for k, m, _ in est.records:
+    for k, m, *_ in est.records:
         n = 2 * k + 1
         assert n == 1 or n <= (calls - spent) / finish
         spent += m * n
     # Without it the last circuits take more than that share of the calls left.
     plain = make_estimator("chebae").estimate(ExactSampler(0.3, 11), Budget(max_oracle_calls=calls))
     spent, over = 0, 0
-    for k, m, _ in plain.records:
+    for k, m, *_ in plain.records:
         over += 2 * k + 1 > max(1.0, (calls - spent) / finish)
         spent += m * (2 * k + 1)
     assert over
@@ -241,13 +241,13 @@ def test_far_mode_against_the_weights_summed_by_hand():
 def test_chebae_keeps_its_reserve_of_calls_at_n_1(a, calls):
     chebae = make_estimator("chebae", reserve=0.02)
     est = chebae.estimate(ExactSampler(a, 5), Budget(max_oracle_calls=calls))
-    at_one = sum(m for k, m, _ in est.records if k == 0)
-    last = max(m * (2 * k + 1) for k, m, _ in est.records)
+    at_one = sum(m for k, m, *_ in est.records if k == 0)
+    last = max(m * (2 * k + 1) for k, m, *_ in est.records)
     assert at_one >= chebae.reserve * est.oracle_calls - last
-    assert sum(m * (2 * k + 1) for k, m, _ in est.records if k > 0) > 0.9 * calls  # not all at n = 1
+    assert sum(m * (2 * k + 1) for k, m, *_ in est.records if k > 0) > 0.9 * calls  # not all at n = 1
     # Each deficit is taken in one round, not one shot at a time: after the first n > 1
     # (before it the rule itself stays at n = 1), at most one n = 1 round per other round.
-    later = [k for k, _, _ in est.records][next(i for i, (k, _, _) in enumerate(est.records) if k):]
+    later = [r[0] for r in est.records][next(i for i, r in enumerate(est.records) if r[0]):]
     assert later.count(0) <= 1 + sum(1 for k in later if k)
 
 
@@ -258,7 +258,7 @@ def test_chebae_keeps_its_reserve_of_calls_at_n_1(a, calls):
 def test_chebae_reserve_pulls_back_a_run_settled_on_a_far_alias(seed, calls, broken):
     # The third pass' design (4 shots a round, no slack, no check rounds), with and without its reserve.
     a = 0.5
-    third = {"shots": 4, "slack": 0.0, "check": None, "startup": 0, **broken}
+    third = {"shots": 4, "slack": 0.0, "check": None, "startup": 0, "dilute": False, **broken}
 
     def run(**options):
         return make_estimator("chebae", **{**third, **options}).estimate(
@@ -329,7 +329,7 @@ def test_chebae_checks_a_far_mode_by_its_share_of_the_second_moment_not_only_its
     a, calls = 0.01, 10_000
 
     def run(**options):
-        return make_estimator("chebae", slack=0.1, startup=0, **options).estimate(
+        return make_estimator("chebae", slack=0.1, startup=0, dilute=False, **options).estimate(
             ExactSampler(a, np.random.SeedSequence([828, 20261216])), Budget(max_oracle_calls=calls))
 
     bad = run(share=1.0)
@@ -348,7 +348,7 @@ def test_chebae_check_rounds_pull_back_a_run_the_data_pushed_to_an_alias():
     a, calls = 0.9, 1000
 
     def run(**options):
-        return make_estimator("chebae", startup=0, **options).estimate(
+        return make_estimator("chebae", startup=0, dilute=False, **options).estimate(
             ExactSampler(a, np.random.SeedSequence([781, 20261216])), Budget(max_oracle_calls=calls))
 
     sigma = math.sqrt(a * (1 - a))

@@ -40,9 +40,9 @@ def test_seeded_runs_are_reproducible(name):
 def test_budget_never_exceeded_and_calls_add_up(name, calls):
     for seed in range(3):
         est = run(name, 0.3, seed, max_oracle_calls=calls)
-        recomputed = sum(shots * (2 * k + 1) for k, shots, _ in est.records)
+        recomputed = sum(shots * (2 * k + 1) for k, shots, *_ in est.records)
         assert est.oracle_calls == recomputed <= calls
-        assert len(est.records) >= 1 and all(0 <= ones <= shots for _, shots, ones in est.records)
+        assert len(est.records) >= 1 and all(0 <= ones <= shots for _, shots, ones, *_ in est.records)
         assert est.estimator == name and est.confidence == 0.95
 
 

@@ -17,9 +17,10 @@ MODE = "separate modes"
 def dense_modes(records, level, points=400_001):
     """Independent model: the runs of the dense posterior's HPD set, (t_lo, t_hi, mass)."""
     pooled = {}
-    for k, m, h in records:
-        pooled[k] = np.add(pooled.get(k, (0, 0)), (m, h))
-    theta, w, _ = dense_posterior([(k, m, h) for k, (m, h) in pooled.items()], points)
+    for k, m, h, *dilution in records:
+        key = (k, *dilution)
+        pooled[key] = np.add(pooled.get(key, (0, 0)), (m, h))
+    theta, w, _ = dense_posterior([(key[0], m, h, *key[1:]) for key, (m, h) in pooled.items()], points)
     t = theta / (math.pi / 2)
     order = np.argsort(w)[::-1]
     keep = np.zeros(points, dtype=bool)
@@ -82,7 +83,7 @@ def test_no_mode_note_on_a_single_mode():
         est = make_estimator(name).estimate(ExactSampler(a, np.random.SeedSequence([seed, 20261216])),
                                             Budget(max_oracle_calls=1000))
         assert not [n for n in est.notes if MODE in n], (name, a, seed)
-        if any(k for k, _, _ in est.records):
+        if any(r[0] for r in est.records):
             assert len(clusters(dense_modes(est.records, 0.99))) == 1, (name, a, seed)
 
 

@@ -12,8 +12,8 @@ import math
 
 import numpy as np
 
-__all__ = ["amplitude_from_angle", "angle_from_amplitude", "folded_phase", "prob_one", "branch_of", "largest_fitting_n",
-           "invert_on_branch", "HALF_PI"]
+__all__ = ["amplitude_from_angle", "angle_from_amplitude", "circuit_probability", "diluted_angle", "dilution_efficiency",
+           "folded_phase", "information", "prob_one", "branch_of", "largest_fitting_n", "invert_on_branch", "HALF_PI"]
 
 HALF_PI = np.pi / 2
 
@@ -41,6 +41,37 @@ def folded_phase(n, t):
 def prob_one(k, t):
     """Pr(objective qubit = 1) after Q^k A for angle fraction t."""
     return amplitude_from_angle(folded_phase(2 * k + 1, t))
+
+
+def diluted_angle(t, scale: float, good: int):
+    """t_s of the diluted oracle A_s (`grover.diluted_oracle`): sin²(πt_s/2) = scale·a (good = 1)
+    or scale·(1 − a) (good = 0).  1 − a is taken as sin²(π(1 − t)/2), exact near a = 1."""
+    t = np.asarray(t, dtype=float)
+    return angle_from_amplitude(scale * amplitude_from_angle(t if good else 1.0 - t))
+
+
+def dilution_efficiency(scale: float, good: int, a: float) -> float:
+    """Information about a per call of Q^k A_s relative to Q^k A at the same n:
+    scale(1 − a)/(1 − scale·a) for good = 1, scale·a/(1 − scale(1 − a)) for good = 0."""
+    if not good:
+        a = 1.0 - a
+    return scale * (1.0 - a) / (1.0 - scale * a)
+
+
+def information(records, a: float) -> float:
+    """Fisher information about a of the records at the true a, in units of 1/(a(1 − a)):
+    Σ shots·n² (times `dilution_efficiency` for a diluted circuit).  mean calls · sqrt(mean 1/info)
+    over runs is the C an efficient estimator reaches on the circuits chosen."""
+    total = 0.0
+    for k, shots, _, *dilution in records:
+        total += shots * (2 * k + 1) ** 2 * (dilution_efficiency(*dilution, a) if dilution else 1.0)
+    return total
+
+
+def circuit_probability(k: int, t, scale: float = 1.0, good: int = 1):
+    """Pr(objective = 1) of Q^k A (scale 1, good 1) or of Q^k A_s for the diluted oracle."""
+    plain = scale == 1.0 and good == 1
+    return amplitude_from_angle(folded_phase(2 * k + 1, t if plain else diluted_angle(t, scale, good)))
 
 
 def branch_of(n: int, t_lo: float, t_hi: float) -> int | None:

@@ -8,12 +8,14 @@ from typing import ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 
-from .angles import angle_from_amplitude, prob_one
+from .angles import angle_from_amplitude, circuit_probability
 from .posterior import GridPosterior, mode_note
 
-__all__ = ["circuit_cost", "Estimate", "Sampler", "ExactSampler", "Budget", "CircuitLog", "Estimator"]
+__all__ = ["check_dilution", "circuit_cost", "Estimate", "Sampler", "ExactSampler", "Budget", "CircuitLog", "Estimator"]
 
-Record = tuple[int, int, int]  # (k, shots, ones)
+# (k, shots, ones) for Q^k A; (k, shots, ones, scale, good) for Q^k A_s of the diluted oracle
+# (`grover.diluted_oracle`), which costs the same calls.
+Record = tuple
 
 
 def circuit_cost(k: int, shots: int) -> int:
@@ -38,7 +40,7 @@ class Estimate:
             raise ValueError(f"non-finite estimate {numbers}")
         if not 0.0 <= self.ci_low <= self.value <= self.ci_high <= 1.0:
             raise ValueError(f"need 0 <= ci_low <= value <= ci_high <= 1, got {numbers}")
-        if self.oracle_calls != sum(circuit_cost(k, m) for k, m, _ in self.records):
+        if self.oracle_calls != sum(circuit_cost(r[0], r[1]) for r in self.records):
             raise ValueError("oracle_calls does not match the records")
 
     @property
@@ -54,9 +56,17 @@ class Estimate:
 
 @runtime_checkable
 class Sampler(Protocol):
-    """Runs Q^k A `shots` times and returns how often the objective qubit read 1."""
+    """Runs Q^k A `shots` times and returns how often the objective qubit read 1.
+
+    A sampler may also offer `sample_diluted(k, shots, scale, good)`: the same for Q^k A_s of the
+    diluted oracle (`grover.diluted_oracle`); chebae uses it where present (`dilute=True`)."""
 
     def sample(self, k: int, shots: int) -> int: ...
+
+
+def check_dilution(scale: float, good: int) -> None:
+    if not (isinstance(scale, float) and 0.0 < scale < 1.0) or good not in (0, 1) or isinstance(good, bool):
+        raise ValueError(f"a diluted circuit needs 0 < scale < 1 (a float) and good in {{0, 1}}, got {scale!r}, {good!r}")
 
 
 class ExactSampler:
@@ -76,12 +86,17 @@ class ExactSampler:
             seed_seq = np.random.SeedSequence(seed_seq)
         self.seed_seq = seed_seq
 
-    def probability(self, k: int) -> float:
-        return prob_one(k, self._t)
+    def probability(self, k: int, scale: float = 1.0, good: int = 1) -> float:
+        return float(circuit_probability(k, self._t, scale, good))
 
     def sample(self, k: int, shots: int) -> int:
         rng = np.random.default_rng(self.seed_seq.spawn(1)[0])
         return int(rng.binomial(shots, self.probability(k)))
+
+    def sample_diluted(self, k: int, shots: int, scale: float, good: int) -> int:
+        check_dilution(scale, good)
+        rng = np.random.default_rng(self.seed_seq.spawn(1)[0])
+        return int(rng.binomial(shots, self.probability(k, scale, good)))
 
 
 @dataclass(frozen=True)
@@ -143,17 +158,22 @@ class CircuitLog:
         left = self.remaining()
         return wanted if left == math.inf else int(min(wanted, left // (2 * k + 1)))
 
-    def run(self, k: int, shots: int) -> int:
+    def run(self, k: int, shots: int, scale: float = 1.0, good: int = 1) -> int:
+        """Shots of Q^k A, or of Q^k A_s for (scale, good) other than (1, 1): the sampler's
+        `sample_diluted`."""
         k, shots = int(k), int(shots)
         if k < 0 or shots < 1:
             raise ValueError(f"need k >= 0 and shots >= 1, got k={k}, shots={shots}")
         cost = circuit_cost(k, shots)
         if cost > self.remaining():
             raise RuntimeError("circuit would exceed max_oracle_calls")  # estimator bug
-        ones = self.sampler.sample(k, shots)
+        plain = scale == 1.0 and good == 1
+        if not plain:
+            check_dilution(scale, good)
+        ones = self.sampler.sample(k, shots) if plain else self.sampler.sample_diluted(k, shots, scale, good)
         if isinstance(ones, bool) or int(ones) != ones or not 0 <= ones <= shots:
             raise ValueError(f"sampler returned {ones!r} ones for {shots} shots")
-        self.records.append((k, shots, int(ones)))
+        self.records.append((k, shots, int(ones)) if plain else (k, shots, int(ones), float(scale), int(good)))
         self.oracle_calls += cost
         return int(ones)
 
@@ -164,7 +184,7 @@ class CircuitLog:
         value = min(max(float(value), 0.0), 1.0)
         low = min(max(float(low), 0.0), value)
         high = max(min(float(high), 1.0), value)
-        if any(k for k, _, _ in self.records):  # A alone (k = 0) has one mode
+        if any(r[0] for r in self.records):  # A alone (k = 0), diluted or not, has one mode
             post = posterior if posterior is not None else GridPosterior.from_records(self.records)
             note = mode_note(post, value, self.budget.confidence, name)
             notes = tuple(notes) + ((note,) if note else ())

@@ -40,11 +40,12 @@ import math
 import numpy as np
 from scipy.special import rel_entr
 
-from .angles import largest_fitting_n, prob_one
+from .angles import diluted_angle, dilution_efficiency, largest_fitting_n, prob_one
 from .base import Budget, CircuitLog, Estimate, Estimator, Sampler
 from .posterior import SMALL_BUDGET, GridPosterior, posterior_estimate, small_budget_level, small_budget_note
 
-__all__ = ["ChebyshevAE", "MAX_ROUNDS", "check_circuit", "largest_holding_n", "startup_circuit"]
+__all__ = ["ChebyshevAE", "MAX_ROUNDS", "centring_scale", "check_circuit", "diluted_circuit",
+           "largest_holding_n", "startup_circuit"]
 
 MAX_ROUNDS = 1_000_000
 GOLDEN = (math.sqrt(5) - 1) / 2
@@ -101,6 +102,69 @@ def largest_holding_n(post: GridPosterior, risk: float, cap: float, n_floor: int
     return None
 
 
+def centring_scale(n: int, t_lo: float, t_hi: float, good: int, floor: float, margin: float,
+                   place: str = "centre") -> float | None:
+    """The scale in [floor, 1) that puts the middle of n·[t_lo, t_hi], mapped to the diluted angle
+    t_s, on the nearest branch centre below its undiluted place, if the hull then lies inside that
+    branch with `margin` (of a branch) to spare at each end; else None.
+
+    Scaling down moves every diluted angle down, so the centre below is the nearest one reached;
+    good = 0 dilutes 1 − a, which moves t the other way, so the two together reach the nearer of
+    the centres on either side."""
+    def ends(scale):
+        lo, hi = n * diluted_angle(np.array([t_lo, t_hi]), scale, good)
+        return (lo, hi) if lo <= hi else (hi, lo)
+
+    if place == "centre":
+        def level(scale):
+            return sum(ends(scale)) / 2
+        target = math.floor(level(1.0) - 0.5) + 0.5
+        branch = math.floor(target)
+    else:  # "edge": the least dilution that brings the hull's top down to its branch's end
+        def level(scale):
+            return ends(scale)[1]
+        branch = math.floor(ends(1.0)[0])
+        target = branch + 1 - margin
+    if target < 0.5 or level(floor) > target:
+        return None
+    low, high = floor, 1.0
+    for _ in range(64):  # bisection: every diluted angle rises with the scale
+        mid = (low + high) / 2
+        if level(mid) > target:
+            high = mid
+        else:
+            low = mid
+    if low > 1.0 - 1e-12:
+        return None  # already in place: Q^k A (or its complement) itself
+    x, y = ends(low)
+    return low if x >= branch + margin and y <= branch + 1 - margin else None
+
+
+def diluted_circuit(post: GridPosterior, t_lo: float, t_hi: float, n_rule: int, cap: float, floor: float,
+                    margin: float, tries: int, place: str = "centre") -> tuple[int, float, int]:
+    """(n, scale, good): the circuit with the most information per call whose one branch holds the
+    hull [t_lo, t_hi], among Q^{(n_rule−1)/2} A (scale 1, good 1) and diluted circuits Q^k A_s of
+    the `tries` largest odd n above n_rule, each at the scale that centres its branch on the hull.
+
+    Every odd n centres its branch of Q^k A on a = 1/2 (t = 1/2), so there the rule's n is set by how
+    far the posterior lies from 1/2; a diluted circuit's branch can be centred anywhere."""
+    width = t_hi - t_lo
+    top = int(min(cap, 1.0 / width if width > 0 else cap, 2.0**50))
+    top = top if top % 2 else top - 1
+    mean = post.mean()
+    best = (float(n_rule), n_rule, 1.0, 1)
+    for n in range(top, max(n_rule, top - 2 * tries), -2):
+        if n <= best[0]:
+            break  # efficiency <= 1: no smaller n can beat the best so far
+        for good in (1, 0):
+            scale = centring_scale(n, t_lo, t_hi, good, floor, margin, place)
+            if scale is not None:
+                score = n * dilution_efficiency(scale, good, mean)
+                if score > best[0]:
+                    best = (score, n, scale, good)
+    return best[1], best[2], best[3]
+
+
 def startup_circuit(post: GridPosterior, n_rule: int, cap: float, shots: int = 1) -> int:
     """The odd n in [n_rule, 3·n_rule + 2] (and <= cap) with the largest expected information
     per oracle call, log(Var[a] / E[Var[a] after a round of `shots` shots]) / n.
@@ -126,13 +190,14 @@ class ChebyshevAE(Estimator):
     """Largest odd n whose monotone branch holds the posterior's 1 − alias_risk hull, with check rounds."""
 
     name = "chebae"
-    design = 3  # 2: check rounds (fourth pass), 3: startup rounds (fifth pass)
+    design = 4  # 2: check rounds (fourth pass), 3: startup rounds (fifth pass), 4: diluted circuits (eighth)
 
     def __init__(self, shots: int = 1, alias_risk: float = 1e-2, points: int = 1024,
                  miss_factor: float = 0.5, jitter: float = 0.0, risk_floor: float | None = None,
                  reserve: float = 0.0, check: float | None = 1e-4, gap: float = 0.5,
                  slack: float = 0.0, share: float = 0.03, finish: float = 1.0,
-                 startup: int = 15, fit: str = "hull"):
+                 startup: int = 15, fit: str = "hull", dilute: bool = True, dilute_floor: float = 0.8,
+                 margin: float = 0.0, tries: int = 8, place: str = "centre"):
         if shots < 1 or points < 64 or not 0 < alias_risk < 1 or not 0 < miss_factor <= 1:
             raise ValueError("need shots >= 1, points >= 64, 0 < alias_risk < 1, 0 < miss_factor <= 1")
         if not 0 <= jitter < 1:
@@ -159,6 +224,12 @@ class ChebyshevAE(Estimator):
         if fit not in ("hull", "mass"):
             raise ValueError("fit must be 'hull' or 'mass'")
         self.fit = fit
+        if not isinstance(dilute, bool) or not 0 < dilute_floor < 1 or not 0 <= margin < 0.5 or tries < 1:
+            raise ValueError("need dilute a bool, 0 < dilute_floor < 1, 0 <= margin < 0.5 and tries >= 1")
+        self.dilute, self.dilute_floor, self.margin, self.tries = dilute, float(dilute_floor), float(margin), int(tries)
+        if place not in ("centre", "edge"):
+            raise ValueError("place must be 'centre' or 'edge'")
+        self.place = place
 
     def estimate(self, sampler: Sampler, budget: Budget) -> Estimate:
         log = CircuitLog(sampler, budget)
@@ -168,6 +239,8 @@ class ChebyshevAE(Estimator):
         # 0.932 at epsilon 0.1, a = 0.3): report, and stop on, the 99.5% one there.
         small = small_budget_level(budget.confidence)
         n_used, at_one = 1, 0
+        # Samplers without diluted circuits (a user's own) get the fifth pass' design.
+        diluting = self.dilute and callable(getattr(sampler, "sample_diluted", None))
         for step in range(MAX_ROUNDS):
             left = log.remaining()
             if left < 1:
@@ -192,20 +265,25 @@ class ChebyshevAE(Estimator):
             if n <= self.startup:
                 n = startup_circuit(post, n, cap, self.shots)
             shots = self.shots
+            scale, good = 1.0, 1
             checked = None if self.check is None else check_circuit(post, lo, hi, n, self.check, self.gap, self.share)
             if checked is not None:
                 n = checked
-            elif n > 1 and self.reserve:
-                # Keep a fraction of the calls at n = 1, which has no aliases; the deficit
-                # is taken in one round.
-                short = self.reserve * (log.oracle_calls + n * shots) - at_one
-                if short > 0:
-                    n, shots = 1, max(shots, math.ceil(short))
+            else:
+                if diluting and n > self.startup:
+                    n, scale, good = diluted_circuit(post, lo, hi, n, cap, self.dilute_floor, self.margin,
+                                                     self.tries, self.place)
+                if n > 1 and self.reserve:
+                    # Keep a fraction of the calls at n = 1, which has no aliases; the deficit
+                    # is taken in one round.
+                    short = self.reserve * (log.oracle_calls + n * shots) - at_one
+                    if short > 0:
+                        n, shots, scale, good = 1, max(shots, math.ceil(short)), 1.0, 1
             k = (n - 1) // 2
             shots = log.affordable_shots(k, shots)
             if shots < 1:
-                k, shots = 0, log.affordable_shots(0, self.shots)  # the rest at n = 1
-            post.add(k, shots, log.run(k, shots))
+                k, shots, scale, good = 0, log.affordable_shots(0, self.shots), 1.0, 1  # the rest at n = 1
+            post.add(k, shots, log.run(k, shots, scale, good), scale, good)
             n_used = max(n_used, 2 * k + 1)
             at_one += shots if k == 0 else 0
             if budget.epsilon is not None:

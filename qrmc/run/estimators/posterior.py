@@ -15,7 +15,7 @@ from collections import defaultdict
 import numpy as np
 from scipy.special import gammaln, xlog1py, xlogy
 
-from .angles import HALF_PI, amplitude_from_angle, angle_from_amplitude, folded_phase
+from .angles import HALF_PI, amplitude_from_angle, angle_from_amplitude, circuit_probability, diluted_angle, folded_phase
 
 __all__ = ["GridPosterior", "SMALL_BUDGET", "small_budget_level", "small_budget_note", "DROP", "POINTS", "PER_BRANCH",
            "MAX_POINTS", "MODE_NOTE_MASS", "mode_note", "posterior_estimate"]
@@ -27,8 +27,10 @@ MAX_POINTS = 1 << 20
 
 
 def _loglik(n, m, h, t):
-    """Σ over pooled circuits (n, m shots, h ones) of the binomial log likelihood at t."""
-    f = folded_phase(np.asarray(n, dtype=float)[:, None], t[None, :])
+    """Σ over pooled circuits (n, m shots, h ones) of the binomial log likelihood at t (a 1-D grid,
+    or one row of angles per circuit: a diluted circuit's t_s)."""
+    t = np.asarray(t, dtype=float)
+    f = folded_phase(np.asarray(n, dtype=float)[:, None], t[None, :] if t.ndim == 1 else t)
     with np.errstate(divide="ignore"):
         # p = sin²(πf/2), 1 − p = sin²(π(1 − f)/2): exact zeros at the branch ends.
         lp = 2 * np.log(np.sin(HALF_PI * f))
@@ -54,14 +56,16 @@ class GridPosterior:
             raise ValueError(f"need 0 <= low < high <= 1, got {low}, {high}")
         self.points = int(points)
         self.counts: dict[int, list[int]] = defaultdict(lambda: [0, 0])
+        # Circuits of diluted oracles, (n, scale, good) -> [shots, ones] (`grover.diluted_oracle`).
+        self.diluted: dict[tuple[int, float, int], list[int]] = defaultdict(lambda: [0, 0])
         self._build([(float(low), float(high))])
 
     @classmethod
     def from_records(cls, records, low: float = 0.0, high: float = 1.0, points: int = POINTS):
         """Posterior restricted to [low, high] (a window known to hold t) given records."""
         post = cls(points, low, high)
-        for k, shots, ones in records:
-            post.add(k, shots, ones)
+        for record in records:
+            post.add(*record)
         return post
 
     # -- grid -------------------------------------------------------------------------
@@ -83,6 +87,8 @@ class GridPosterior:
             self.log = _loglik(ns, ms, hs, self.t)
         else:
             self.log = np.zeros(self.t.size)
+        for (n, scale, good), (m, h) in self.diluted.items():
+            self.log = self.log + _loglik([n], [m], [h], diluted_angle(self.t, scale, good)[None, :])
         self._normalise()
 
     def _normalise(self) -> None:
@@ -91,6 +97,10 @@ class GridPosterior:
             raise ValueError("records have zero likelihood everywhere")
         self.w = np.exp(self.log - top) * self.cell
         self.w /= self.w.sum()
+
+    def finest_n(self) -> int:
+        """The largest n = 2k+1 of any circuit added (1 before any)."""
+        return max([1, *self.counts, *(n for n, _, _ in self.diluted)])
 
     def max_n(self) -> int:
         """Largest n = 2k+1 the grid resolves with PER_BRANCH points per branch."""
@@ -116,21 +126,28 @@ class GridPosterior:
         new = sum(hi - lo for lo, hi in windows)
         if new < old / 4 and new > 0:
             # Keep every circuit so far resolved on the smaller grid too.
-            needed = 1.1 * PER_BRANCH * max(self.counts) * new + 32 * len(windows)
+            needed = 1.1 * PER_BRANCH * self.finest_n() * new + 32 * len(windows)
             self._build(windows, int(min(max(self.points, needed), MAX_POINTS)))
 
     # -- data -------------------------------------------------------------------------
-    def add(self, k: int, shots: int, ones: int) -> None:
+    def add(self, k: int, shots: int, ones: int, scale: float = 1.0, good: int = 1) -> None:
+        """One circuit's counts: Q^k A, or Q^k A_s of the diluted oracle (scale, good).
+
+        A diluted branch in t is at least as wide as Q^k A's (|dt_s/dt| <= 1), so the grid that
+        resolves n for Q^k A resolves it for A_s too."""
         n = 2 * int(k) + 1
         if n > self.max_n():
             # A circuit finer than the grid (non-adaptive schedules): refine the windows
             # so each of its branches still gets PER_BRANCH points.
-            scale = n / max(self.max_n(), 1)
-            self._build(self.windows, int(min(self.t.size * scale * 1.1 + 64, MAX_POINTS)))
-        entry = self.counts[n]
+            finer = n / max(self.max_n(), 1)
+            self._build(self.windows, int(min(self.t.size * finer * 1.1 + 64, MAX_POINTS)))
+        if scale == 1.0 and good == 1:
+            entry, angle = self.counts[n], self.t
+        else:
+            entry, angle = self.diluted[(n, float(scale), int(good))], diluted_angle(self.t, scale, good)[None, :]
         entry[0] += int(shots)
         entry[1] += int(ones)
-        self.log = self.log + _loglik([n], [shots], [ones], self.t)
+        self.log = self.log + _loglik([n], [shots], [ones], angle)
         self._normalise()
         self._maybe_shrink()
 
@@ -254,7 +271,7 @@ def mode_note(post: GridPosterior, value: float, confidence: float, name: str) -
     The interval is the hull of all modes, so it covers the truth; the value sits in one of
     them, and an error as large as the interval is then as likely as that mass says (MLAE at
     a = 1/2, 10³ calls: errors up to 943 σ/N, sixth pass)."""
-    if post.counts and max(post.counts) * float(post.cell.max()) > 0.5:
+    if post.finest_n() * float(post.cell.max()) > 0.5:
         return None  # fewer than two grid points per branch of the finest circuit: no modes to name
     modes = []
     for lo, hi, mass in post.hpd_modes(1 - (1 - confidence) / 5):
@@ -299,10 +316,18 @@ def posterior_estimate(post: GridPosterior, log, level: float, name: str, notes:
     device should get it back rather than a posterior mean beside it."""
     low, high = post.hpd(level)
     value = post.mean()
-    ones = sum(h for _, _, h in log.records)
-    shots = sum(m for _, m, _ in log.records)
-    if ones == 0:
+    if _certain_at(log.records, 0.0):
         value, low = 0.0, 0.0
-    elif ones == shots:
+    elif _certain_at(log.records, 1.0):
         value, high = 1.0, 1.0
     return log.result(value, low, high, name, notes, posterior=post)
+
+
+def _certain_at(records, t: float) -> bool:
+    """Every circuit read what it reads with certainty at angle t (for Q^k A: all 0 at a = 0, all 1
+    at a = 1; a diluted circuit may have no certain outcome there)."""
+    for k, shots, ones, *dilution in records:
+        p = float(circuit_probability(k, t, *dilution))
+        if p not in (0.0, 1.0) or ones != p * shots:
+            return False
+    return True
