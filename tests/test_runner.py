@@ -267,9 +267,13 @@ def test_circuit_sampler_matches_the_diluted_grover_law(tiny_dir):
             p = math.sin((2 * k + 1) * theta) ** 2
             ones = sampler.sample_diluted(k, shots, scale, good)
             assert abs(ones - shots * p) < 5 * (math.sqrt(shots * p * (1 - p)) + 1), (scale, good, k)
-    # the kept states are those of Q^k A_s run from zero
+    # Each runs from zero (k iterations) and keeps no state, so the plain budget is the only one.
+    fresh = GroverCircuits(sim, oracle, objective)
+    before = fresh.iterations
+    fresh.ones_diluted(5, 10, 1, 0.9, 1)
+    assert fresh.iterations - before == 5 and not fresh.diluted(0.9, 1).kept_states()
+    # and the circuit it runs is Q^k A_s of the diluted oracle
     diluted, obj = diluted_oracle(oracle, objective, 0.9, 1)
-    kept = circuits.diluted(0.9, 1).kept_states()
-    direct = Statevector(grover_power(diluted, obj, 4).remove_final_measurements(inplace=False))
-    assert np.allclose(kept[4], direct.data, atol=1e-10)
-    assert sorted(circuits._diluted) == [(0.9, 1), (0.95, 0)]
+    built = fresh.diluted(0.9, 1)._from_zero(5)
+    direct = Statevector(grover_power(diluted, obj, 5).remove_final_measurements(inplace=False))
+    assert np.allclose(Statevector(built).data, direct.data, atol=1e-10)

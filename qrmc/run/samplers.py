@@ -15,7 +15,7 @@ __all__ = ["GroverCircuits", "CircuitSampler", "ExactSampler", "MODES", "STATE_C
 
 MODES = ("exact", "circuit")
 STATE_CACHE_BYTES = 256 * 2**20  # per oracle: 128 statevectors of 17 qubits
-DILUTED_KEPT = 4  # diluted oracles kept per oracle (chebae mostly repeats its last one)
+DILUTED_KEPT = 2  # diluted oracles (prepared circuits, no states) kept per oracle
 
 
 class GroverCircuits:
@@ -40,7 +40,6 @@ class GroverCircuits:
         self._states: OrderedDict[int, np.ndarray] = OrderedDict()
         self._circuits: dict[int, object] = {}
         self._diluted: OrderedDict[tuple[float, int], GroverCircuits] = OrderedDict()
-        self._max_state_bytes = max_state_bytes
         self.iterations = 0  # Grover iterations simulated, for benchmarks (diluted ones included)
 
     def kept_states(self) -> dict[int, np.ndarray]:
@@ -74,14 +73,14 @@ class GroverCircuits:
 
 
     def diluted(self, scale: float, good: int) -> GroverCircuits:
-        """The circuits Q^k A_s of the diluted oracle (`grover.diluted_oracle`), kept for the
-        DILUTED_KEPT most recent (scale, good); they share this oracle's state budget."""
+        """The circuits Q^k A_s of the diluted oracle (`grover.diluted_oracle`), for the DILUTED_KEPT
+        most recent (scale, good).  Each runs from |0...0> and keeps no state: chebae's scales come
+        from the hull of the moment, so no later round would start from one (k iterations a round)."""
         key = (float(scale), int(good))
         if key not in self._diluted:
             oracle, objective = diluted_oracle(self.oracle, self.objective, scale, good)
-            self._diluted[key] = GroverCircuits(
-                self.simulator, self.simulator.prepare(oracle), objective, reuse_states=self.reuse_states,
-                max_state_bytes=self._max_state_bytes // DILUTED_KEPT)
+            self._diluted[key] = GroverCircuits(self.simulator, self.simulator.prepare(oracle), objective,
+                                                reuse_states=False)
             while len(self._diluted) > DILUTED_KEPT:
                 self._diluted.popitem(last=False)
         self._diluted.move_to_end(key)

@@ -176,3 +176,15 @@ def test_every_diluted_circuit_holds_the_dense_posteriors_hull_in_one_branch():
         tol = 1e-4 * n  # the estimator's grid cells: ~1e-4 in t
         branch = math.floor((u[0] + u[1]) / 2)
         assert branch - tol <= u[0] and u[1] <= branch + 1 + tol, (i, n, scale, good, u)
+
+
+def test_records_of_another_shape_are_refused_where_they_are_read():
+    from qrmc.run.estimators import Estimate
+    from qrmc.run.estimators.likelihood import pooled
+    with pytest.raises(ValueError, match="diluted"):
+        pooled([(0, 4, 1), (3, 1, 0, 0.9, 1)])  # maximum likelihood (MLAE, FAE, counts): Q^k A only
+    with pytest.raises(ValueError, match="records are"):
+        Estimate(0.5, 0.4, 0.6, 1, ((0, 1, 1, 0.5),), "chebae", 0.95)
+    for bad in (dict(tries=2.5), dict(tries=True), dict(dilute_floor=1.0), dict(dilute=1), dict(place="middle")):
+        with pytest.raises(ValueError):
+            make_estimator("chebae", **bad)

@@ -40,6 +40,8 @@ class Estimate:
             raise ValueError(f"non-finite estimate {numbers}")
         if not 0.0 <= self.ci_low <= self.value <= self.ci_high <= 1.0:
             raise ValueError(f"need 0 <= ci_low <= value <= ci_high <= 1, got {numbers}")
+        if any(len(r) not in (3, 5) for r in self.records):
+            raise ValueError("records are (k, shots, ones) or (k, shots, ones, scale, good)")
         if self.oracle_calls != sum(circuit_cost(r[0], r[1]) for r in self.records):
             raise ValueError("oracle_calls does not match the records")
 
@@ -65,7 +67,8 @@ class Sampler(Protocol):
 
 
 def check_dilution(scale: float, good: int) -> None:
-    if not (isinstance(scale, float) and 0.0 < scale < 1.0) or good not in (0, 1) or isinstance(good, bool):
+    if not (isinstance(scale, (float, np.floating)) and 0.0 < scale < 1.0) or good not in (0, 1) \
+            or isinstance(good, bool):
         raise ValueError(f"a diluted circuit needs 0 < scale < 1 (a float) and good in {{0, 1}}, got {scale!r}, {good!r}")
 
 

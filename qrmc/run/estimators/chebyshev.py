@@ -142,9 +142,10 @@ def centring_scale(n: int, t_lo: float, t_hi: float, good: int, floor: float, ma
 
 def diluted_circuit(post: GridPosterior, t_lo: float, t_hi: float, n_rule: int, cap: float, floor: float,
                     margin: float, tries: int, place: str = "centre") -> tuple[int, float, int]:
-    """(n, scale, good): the circuit with the most information per call whose one branch holds the
-    hull [t_lo, t_hi], among Q^{(n_rule−1)/2} A (scale 1, good 1) and diluted circuits Q^k A_s of
-    the `tries` largest odd n above n_rule, each at the scale that centres its branch on the hull.
+    """(n, scale, good): the circuit with the most information per call among the round's own
+    Q^{(n_rule−1)/2} A (scale 1, good 1: the rule's n, or a startup round's, which may straddle a
+    branch end) and diluted circuits Q^k A_s of the `tries` largest odd n above n_rule, each at the
+    scale that centres its branch on the hull [t_lo, t_hi] (so that branch holds the hull).
 
     Every odd n centres its branch of Q^k A on a = 1/2 (t = 1/2), so there the rule's n is set by how
     far the posterior lies from 1/2; a diluted circuit's branch can be centred anywhere."""
@@ -224,8 +225,9 @@ class ChebyshevAE(Estimator):
         if fit not in ("hull", "mass"):
             raise ValueError("fit must be 'hull' or 'mass'")
         self.fit = fit
-        if not isinstance(dilute, bool) or not 0 < dilute_floor < 1 or not 0 <= margin < 0.5 or tries < 1:
-            raise ValueError("need dilute a bool, 0 < dilute_floor < 1, 0 <= margin < 0.5 and tries >= 1")
+        if not isinstance(dilute, bool) or not 0 < dilute_floor < 1 or not 0 <= margin < 0.5 \
+                or isinstance(tries, bool) or int(tries) != tries or tries < 1:
+            raise ValueError("need dilute a bool, 0 < dilute_floor < 1, 0 <= margin < 0.5 and a whole tries >= 1")
         self.dilute, self.dilute_floor, self.margin, self.tries = dilute, float(dilute_floor), float(margin), int(tries)
         if place not in ("centre", "edge"):
             raise ValueError("place must be 'centre' or 'edge'")
@@ -270,7 +272,7 @@ class ChebyshevAE(Estimator):
             if checked is not None:
                 n = checked
             else:
-                if diluting and n > self.startup:
+                if diluting and n > self.startup:  # the round's n: the rule's or a startup round's
                     n, scale, good = diluted_circuit(post, lo, hi, n, cap, self.dilute_floor, self.margin,
                                                      self.tries, self.place)
                 if n > 1 and self.reserve:

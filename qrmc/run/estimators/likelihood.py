@@ -17,7 +17,11 @@ MAX_GRID = 2_000_000
 def pooled(records) -> list[tuple[int, int, int]]:
     """(n = 2k+1, shots, ones) with equal k merged: same likelihood, less work."""
     totals: dict[int, list[int]] = defaultdict(lambda: [0, 0])
-    for k, shots, ones in records:
+    for record in records:
+        if len(record) != 3:
+            raise ValueError(f"{tuple(record)!r} is not a (k, shots, ones) record of Q^k A: the likelihood here "
+                             "has no diluted circuits (GridPosterior has)")
+        k, shots, ones = record
         totals[2 * k + 1][0] += shots
         totals[2 * k + 1][1] += ones
     return [(n, m, h) for n, (m, h) in sorted(totals.items())]
