@@ -181,3 +181,44 @@ def test_aer_ready_keeps_native_circuits_and_rewrites_the_rest():
     aer = AerSimulatorBackend()
     want = float(Statevector(mixed).probabilities([1])[1])
     assert abs(aer.probability(aer.prepare(mixed), 1) - want) < 1e-12
+
+
+def test_prepare_repeated_is_the_same_operator_in_fewer_instructions(oracles):
+    # Aer's noiseless Grover operator, two-qubit blocks as unitaries, against Qiskit's Operator of
+    # the operator as written; with a noise model it stays gate for gate (the noise names the gates)
+    from qiskit.quantum_info import Operator
+    from qiskit_aer.noise import NoiseModel, depolarizing_error
+
+    name, e = next((n, e) for n, e in oracles if n == "tiny2d" and e.value_scale > 0)
+    aer = AerSimulatorBackend()
+    q = grover_operator(aer.prepare(load_oracle(e)), e.objective)
+    blocks = aer.prepare_repeated(q)
+    assert {"unitary"} <= set(blocks.count_ops()) and len(blocks.data) < len(q.data) / 2
+    assert Operator(blocks).equiv(Operator(q), atol=1e-9)
+    noise = NoiseModel()
+    noise.add_all_qubit_quantum_error(depolarizing_error(0.01, 2), ["cx"])
+    assert AerSimulatorBackend(noise_model=noise).prepare_repeated(q) == aer.prepare(q)
+    # the shots of Q^3 A with the blocks follow sin²(7θ) of Aer's exact sin²θ
+    oracle = aer.prepare(load_oracle(e))
+    theta = math.asin(math.sqrt(aer.probability(oracle, e.objective)))
+    shots = 40_000
+    ones, _ = aer.run(oracle.compose(repeat(blocks, 3)), e.objective, shots, seed=3)
+    p = math.sin(7 * theta) ** 2
+    assert abs(ones / shots - p) <= 5 * math.sqrt(p * (1 - p) / shots) + 1e-9
+
+
+def test_repeat_matches_composing_and_keeps_loose_bits_and_phase():
+    from qiskit import QuantumCircuit
+    from qiskit.circuit import Qubit
+    from qiskit.quantum_info import Operator
+
+    loose = QuantumCircuit([Qubit(), Qubit()], global_phase=0.25)
+    loose.h(0)
+    loose.cx(0, 1)
+    loose.rz(0.4, 1)
+    for times in (0, 1, 3):
+        composed = QuantumCircuit(loose.qubits)
+        for _ in range(times):
+            composed.compose(loose, inplace=True)
+        assert Operator(repeat(loose, times)).equiv(Operator(composed))
+        assert Operator(repeat(loose, times)) == Operator(composed)  # the global phase too

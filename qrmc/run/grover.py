@@ -58,9 +58,14 @@ def diluted_oracle(a: QuantumCircuit, objective: int, scale: float, good: int) -
 
 def repeat(qc: QuantumCircuit, times: int) -> QuantumCircuit:
     """qc applied `times` times in a row, flattened (times = 0: the identity on qc's qubits)."""
-    out = QuantumCircuit(*qc.qregs) if qc.qregs else QuantumCircuit(qc.num_qubits)
+    out = qc.copy_empty_like()  # the same bits, so qc's instructions can go in as they are
+    out.global_phase = qc.global_phase * times
+    # _append, Qiskit's unchecked fast path, of instructions read out once: compose re-reads (and
+    # re-creates) every instruction each time, 6× slower for the unitary blocks of prepare_repeated
+    insts = list(qc.data) if times else []
     for _ in range(times):
-        out.compose(qc, inplace=True)
+        for inst in insts:
+            out._append(inst)
     return out
 
 

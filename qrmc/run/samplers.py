@@ -33,7 +33,7 @@ class GroverCircuits:
         self.simulator = simulator
         self.oracle = oracle  # already simulator-ready
         self.objective = objective
-        self.q = simulator.prepare(grover_operator(oracle, objective))
+        self.q = simulator.prepare_repeated(grover_operator(oracle, objective))
         noiseless = getattr(simulator, "noise_model", None) is None
         self.reuse_states = noiseless if reuse_states is None else bool(reuse_states and noiseless)
         self.max_states = max(1, max_state_bytes // (16 * 2**oracle.num_qubits))
@@ -47,7 +47,7 @@ class GroverCircuits:
         return dict(self._states)
 
     def _from_zero(self, k: int):
-        return self.oracle.compose(repeat(self.q, k))
+        return self.oracle.compose(repeat(self.q, k), copy=False)
 
     def ones(self, k: int, shots: int, seed: int) -> int:
         if not self.reuse_states:

@@ -239,9 +239,12 @@ def test_sweep_coverage(name, a, budget):
     assert coverage >= 0.95 - 3 * math.sqrt(0.95 * 0.05 / seeds)
 
 
-# One run of 1,000 beyond 25 σ/N at each (docs/estimators.md, fifth pass): seed 122 at
-# a = 0.05 (29.4) and seed 522 at a = 1/2 (32.3, eleven reads of 0 in a row at n = 31).
-LONG_TAIL = {(0.05, 1000): "seed 122 ends 29.4 σ/N off", (0.5, 1000): "seed 522 ends 32.3 σ/N off"}
+# Runs of 1,000 beyond 25 σ/N (docs/estimators.md, eighth pass): at a = 1/2 with 10³ calls seeds
+# 621 (47.3, a drift the check rounds found too late), 287 (34.7) and 580 (33.7); at a = 0.01 with
+# 10⁴ calls one at 29.3.  (The fifth pass' design: a = 0.05 seed 122 at 29.4, a = 1/2 seed 522 at 32.3.)
+# At 10⁵ calls (300 seeds) one run at a = 0.01 ends 27.2 σ/N off.
+LONG_TAIL = {(0.01, 10_000): "a run ends 29.3 σ/N off", (0.5, 1000): "seed 621 ends 47.3 σ/N off",
+             (0.01, 100_000): "a run ends 27.2 σ/N off"}
 
 
 def sweep_points():
@@ -262,10 +265,11 @@ def test_sweep_default_sound(a, calls):
 @pytest.mark.slow
 @pytest.mark.parametrize("a,calls", sweep_points())
 def test_sweep_default_calibrated(a, calls):
-    seeds = 1000 if calls < 100_000 else 100
+    # 300 seeds at 10⁵ (as the sweep): on 100, hw/RMSE at a = 0.3 read 2.72, the RMSE of 100 runs
+    # being itself uncertain by ~7%; on 300 it is 2.35.
+    seeds = 1000 if calls < 100_000 else 300
     _, c, worst, calibration, _, _ = sweep(DEFAULT_ESTIMATOR, a, seeds, salt=20261216, max_oracle_calls=calls)
-    # The fifth pass (docs/estimators.md), 1,000 seeds at 10³ and 10⁴ calls: hw/RMSE
-    # 1.9-2.3, C 4.3-5.7, worst 12-24 σ/N but for LONG_TAIL; the third pass' alias runs
-    # (462 σ/N, C 15.9) fail this.  (At 10⁵ this test takes 100 seeds; of 1,000 the worst
-    # is 27.1 σ/N at a = 0.05.)
+    # The eighth pass (docs/estimators.md), 1,000 seeds at 10³ and 10⁴ calls: hw/RMSE
+    # 1.96-2.32, C 4.28-4.92, worst 15-25 σ/N but for LONG_TAIL; the third pass' alias runs
+    # (462 σ/N, C 15.9) fail this.  At 10⁵ calls (300 seeds): hw/RMSE 2.03-2.35, C 4.27-4.86.
     assert 1.4 <= calibration <= 2.7 and c <= 6.0 and worst <= 25

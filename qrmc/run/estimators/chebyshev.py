@@ -40,7 +40,7 @@ import math
 import numpy as np
 from scipy.special import rel_entr
 
-from .angles import diluted_angle, dilution_efficiency, largest_fitting_n, prob_one
+from .angles import HALF_PI, amplitude_from_angle, dilution_efficiency, largest_fitting_n, prob_one
 from .base import Budget, CircuitLog, Estimate, Estimator, Sampler
 from .posterior import SMALL_BUDGET, GridPosterior, posterior_estimate, small_budget_level, small_budget_note
 
@@ -111,8 +111,13 @@ def centring_scale(n: int, t_lo: float, t_hi: float, good: int, floor: float, ma
     Scaling down moves every diluted angle down, so the centre below is the nearest one reached;
     good = 0 dilutes 1 − a, which moves t the other way, so the two together reach the nearer of
     the centres on either side."""
+    # diluted_angle of the two ends, its first step (the amplitudes) taken once: the bisection
+    # calls this ~60 times per candidate, and the values are diluted_angle's to the last bit
+    amps = amplitude_from_angle(np.array([t_lo, t_hi]) if good else 1.0 - np.array([t_lo, t_hi]))
+
     def ends(scale):
-        lo, hi = n * diluted_angle(np.array([t_lo, t_hi]), scale, good)
+        x = scale * amps  # within [0, 1]: angle_from_amplitude's clip would change nothing
+        lo, hi = n * (np.arctan2(np.sqrt(x), np.sqrt(1.0 - x)) / HALF_PI)
         return (lo, hi) if lo <= hi else (hi, lo)
 
     if place == "centre":
@@ -130,6 +135,8 @@ def centring_scale(n: int, t_lo: float, t_hi: float, good: int, floor: float, ma
     low, high = floor, 1.0
     for _ in range(64):  # bisection: every diluted angle rises with the scale
         mid = (low + high) / 2
+        if mid in (low, high):
+            break  # adjacent floats: no later step moves low
         if level(mid) > target:
             high = mid
         else:

@@ -14,9 +14,12 @@ from qrmc.errors import InputError
 
 from .interface import Simulator
 
-__all__ = ["AerSimulatorBackend", "aer_ready", "aer_devices", "PARALLEL_THRESHOLD"]
+__all__ = ["AerSimulatorBackend", "aer_ready", "aer_devices", "FUSION_THRESHOLD", "PARALLEL_THRESHOLD"]
 
 PARALLEL_THRESHOLD = 14  # qubits: below, OpenMP costs more than it saves (Aer's own default)
+# Shot runs fuse gates at every width (Aer's default starts at 14 qubits): with prepare_repeated's
+# blocks, a Grover iteration of a 12- or 13-qubit oracle runs in half the time (docs/benchmarks.md)
+FUSION_THRESHOLD = 1
 
 
 def aer_devices() -> tuple[str, ...]:
@@ -94,6 +97,17 @@ class AerSimulatorBackend(Simulator):
     def prepare(self, qc: QuantumCircuit) -> QuantumCircuit:
         return aer_ready(qc, self.names)
 
+    def prepare_repeated(self, qc: QuantumCircuit) -> QuantumCircuit:
+        """Noiseless: each run of two-qubit gates (with the one-qubit gates between) as one unitary,
+        Qiskit's Collect2qBlocks and ConsolidateBlocks, so Aer reads tiny2d's 12-qubit Grover
+        operator of 1,672 instructions as 617.  With a noise model the gates stay as written: the noise names them."""
+        qc = aer_ready(qc, self.names)
+        if self.noise_model is not None:
+            return qc
+        from qiskit.transpiler import PassManager
+        from qiskit.transpiler.passes import Collect2qBlocks, ConsolidateBlocks
+        return PassManager([Collect2qBlocks(), ConsolidateBlocks(force_consolidate=True)]).run(qc)
+
     def probability(self, qc: QuantumCircuit, objective: int) -> float:
         if self.noise_model is not None:
             raise InputError("exact probabilities ignore noise; use circuit mode with --noise")
@@ -111,13 +125,14 @@ class AerSimulatorBackend(Simulator):
         if initial is not None:
             from qiskit_aer.library import SetStatevector
             run.append(SetStatevector(initial), run.qubits)
-        run.compose(qc, inplace=True)
+        run.compose(qc, inplace=True, copy=False)
         if keep_state:
             run.save_statevector()
         creg = ClassicalRegister(1, "m")
         run.add_register(creg)
         run.measure(run.qubits[objective], creg[0])
-        result = self.backend.run(run, shots=shots, seed_simulator=seed).result()
+        fusion = {"fusion_threshold": FUSION_THRESHOLD} if self.noise_model is None else {}
+        result = self.backend.run(run, shots=shots, seed_simulator=seed, **fusion).result()
         ones = int(result.get_counts().get("1", 0))
         if not keep_state:
             return ones, None
