@@ -100,7 +100,8 @@ class AerSimulatorBackend(Simulator):
     def prepare_repeated(self, qc: QuantumCircuit) -> QuantumCircuit:
         """Noiseless: each run of two-qubit gates (with the one-qubit gates between) as one unitary,
         Qiskit's Collect2qBlocks and ConsolidateBlocks, so Aer reads tiny2d's 12-qubit Grover
-        operator of 1,672 instructions as 617.  With a noise model the gates stay as written: the noise names them."""
+        operator of 1,672 instructions as 617.  With a noise model the gates stay as written: the
+        noise names them."""
         qc = aer_ready(qc, self.names)
         if self.noise_model is not None:
             return qc
