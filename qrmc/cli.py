@@ -178,7 +178,7 @@ def stats_cmd(folder, as_json):
 @click.option("--workers", type=POSITIVE_INT, default=1, show_default=True, help="Processes, one oracle each.")
 @click.option("--backend", type=click.Choice(["auto", "aer", "ddsim"]), default="auto", show_default=True,
               help="Simulator: Qiskit Aer statevector, MQT DDSim decision diagrams, or auto (ddsim from "
-                   "a qubit count a benchmark set, docs/benchmarks.md).")
+                   "16 qubits in exact mode, from 24 in circuit mode; docs/benchmarks.md).")
 @click.option("--device", type=click.Choice(["auto", "cpu", "gpu"]), default="auto", show_default=True,
               help="Aer's device: auto takes a GPU where Aer reports one.")
 @click.option("--executor", type=click.Choice(["local", "dask"]), default="local", show_default=True,

@@ -13,8 +13,8 @@ from qrmc.compile.compiler import compile_scene
 from qrmc.errors import InputError
 from qrmc.run.grover import grover_operator, repeat
 from qrmc.run.oracle_files import load_oracle, read_oracles
-from qrmc.run.simulators import (AUTO_DDSIM_QUBITS, AerSimulatorBackend, DDSimBackend, aer_device,
-                                 check_backend, choose_backend, make_simulator, threads_per_worker)
+from qrmc.run.simulators import (AUTO_DDSIM_CIRCUIT_QUBITS, AUTO_DDSIM_QUBITS, AerSimulatorBackend, DDSimBackend,
+                                 aer_device, check_backend, choose_backend, make_simulator, threads_per_worker)
 
 pytest.importorskip("mqt.ddsim")
 
@@ -82,6 +82,13 @@ def test_auto_rule_by_qubits_noise_and_availability():
     assert choose_backend("auto", n + 5, False, ddsim_ok=False) == "aer"
     assert choose_backend("aer", 40, False, ddsim_ok=True) == "aer"
     assert choose_backend("ddsim", 3, False, ddsim_ok=True) == "ddsim"
+    # circuit mode repeats the oracle k times, which grows a decision diagram: Aer up to 23 qubits
+    c = AUTO_DDSIM_CIRCUIT_QUBITS
+    assert c > n
+    assert choose_backend("auto", n, False, mode="circuit", ddsim_ok=True) == "aer"
+    assert choose_backend("auto", c - 1, False, mode="circuit", ddsim_ok=True) == "aer"
+    assert choose_backend("auto", c, False, mode="circuit", ddsim_ok=True) == "ddsim"
+    assert choose_backend("ddsim", 3, False, mode="circuit", ddsim_ok=True) == "ddsim"
 
 
 def test_device_and_threads_selection():

@@ -103,7 +103,8 @@ def estimate_group(group: list[OracleEntry], settings: RunSettings, oracle=None)
 
 
 def _estimate_group(group, settings, oracle):
-    backend = choose_backend(settings.backend, group[0].num_qubits, settings.noise is not None)
+    backend = choose_backend(settings.backend, group[0].num_qubits, settings.noise is not None,
+                             mode=settings.mode)
     sim = _simulator(settings.noise, backend, settings.device)
     t0 = time.perf_counter()
     if oracle is None:

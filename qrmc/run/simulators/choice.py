@@ -7,7 +7,7 @@ import os
 
 from qrmc.errors import InputError
 
-__all__ = ["BACKENDS", "DEVICES", "AUTO_DDSIM_QUBITS", "check_backend", "choose_backend", "aer_device",
+__all__ = ["BACKENDS", "DEVICES", "AUTO_DDSIM_QUBITS", "AUTO_DDSIM_CIRCUIT_QUBITS", "check_backend", "choose_backend", "aer_device",
            "threads_per_worker", "set_worker_threads", "worker_threads", "make_simulator"]
 
 BACKENDS = ("auto", "aer", "ddsim")
@@ -17,6 +17,11 @@ DEVICES = ("auto", "cpu", "gpu")
 # tie at 12 qubits (2.0 s vs 1.6 s), ddsim is 2x faster at 17 (room2d) and 10x at 19 (circle:32), and
 # at 21-24 qubits Aer did not finish in 3 minutes.
 AUTO_DDSIM_QUBITS = 16
+# In circuit mode the rule above is wrong: Q^k A repeats the oracle, and the decision diagram grows
+# with each Grover iteration.  On room2d's px_5_6_r (17 qubits) ddsim took 224 s for the Q^2 that
+# continues a kept state, Aer 0.6 s (docs/benchmarks.md, "Circuit mode: Aer below 24 qubits").
+# From 24 qubits one statevector fills the 256 MiB state cache and Aer stalled in exact mode.
+AUTO_DDSIM_CIRCUIT_QUBITS = 24
 
 _THREADS = {"n": None}  # set per worker process by the executor; None: every core of this machine
 
@@ -66,15 +71,18 @@ def check_backend(backend: str, device: str, noise: bool) -> None:
         aer_device("gpu", aer_devices())
 
 
-def choose_backend(backend: str, num_qubits: int, noise: bool, *, ddsim_ok: bool | None = None) -> str:
+def choose_backend(backend: str, num_qubits: int, noise: bool, *, mode: str = "exact",
+                   ddsim_ok: bool | None = None) -> str:
     """The backend that runs one oracle: the explicit one, or for `auto` ddsim from AUTO_DDSIM_QUBITS
-    qubits on (Aer where a noise model is given or ddsim is not installed)."""
+    qubits on in exact mode and from AUTO_DDSIM_CIRCUIT_QUBITS in circuit mode (Aer where a noise
+    model is given or ddsim is not installed)."""
     if backend != "auto":
         return backend
     if ddsim_ok is None:
         from .ddsim import ddsim_available
         ddsim_ok = ddsim_available()
-    return "ddsim" if (ddsim_ok and not noise and num_qubits >= AUTO_DDSIM_QUBITS) else "aer"
+    least = AUTO_DDSIM_CIRCUIT_QUBITS if mode == "circuit" else AUTO_DDSIM_QUBITS
+    return "ddsim" if (ddsim_ok and not noise and num_qubits >= least) else "aer"
 
 
 def make_simulator(backend: str, *, noise_model=None, device: str = "auto", threads: int | None = None):
