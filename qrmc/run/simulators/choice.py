@@ -18,8 +18,8 @@ DEVICES = ("auto", "cpu", "gpu")
 # at 21-24 qubits Aer did not finish in 3 minutes.
 AUTO_DDSIM_QUBITS = 16
 # In circuit mode the rule above is wrong: Q^k A repeats the oracle, and the decision diagram grows
-# with each Grover iteration.  On room2d's px_5_6_r (17 qubits) ddsim took 224 s for the Q^2 that
-# continues a kept state, Aer 0.6 s (docs/benchmarks.md, "Circuit mode: Aer below 24 qubits").
+# with each Grover iteration.  On room2d's px_5_6_r (17 qubits) IQAE's circuit-mode estimate took
+# 195 s on ddsim, 2.7 s on Aer (docs/benchmarks.md, "Circuit mode: Aer below 24 qubits").
 # From 24 qubits one statevector fills the 256 MiB state cache and Aer stalled in exact mode.
 AUTO_DDSIM_CIRCUIT_QUBITS = 24
 
