@@ -89,6 +89,9 @@ def test_auto_rule_by_qubits_noise_and_availability():
     assert choose_backend("auto", c - 1, False, mode="circuit", ddsim_ok=True) == "aer"
     assert choose_backend("auto", c, False, mode="circuit", ddsim_ok=True) == "ddsim"
     assert choose_backend("ddsim", 3, False, mode="circuit", ddsim_ok=True) == "ddsim"
+    # --help states both thresholds (written out there, so the CLI need not import the simulators)
+    text = " ".join(CliRunner().invoke(cli, ["run", "--help"]).output.split())
+    assert f"ddsim from {n} qubits in exact mode, from {c} in circuit mode" in text
 
 
 def test_device_and_threads_selection():
@@ -227,5 +230,4 @@ def test_repeat_matches_composing_and_keeps_loose_bits_and_phase():
         composed = QuantumCircuit(loose.qubits)
         for _ in range(times):
             composed.compose(loose, inplace=True)
-        assert Operator(repeat(loose, times)).equiv(Operator(composed))
         assert Operator(repeat(loose, times)) == Operator(composed)  # the global phase too

@@ -7,8 +7,8 @@ import os
 
 from qrmc.errors import InputError
 
-__all__ = ["BACKENDS", "DEVICES", "AUTO_DDSIM_QUBITS", "AUTO_DDSIM_CIRCUIT_QUBITS", "check_backend", "choose_backend", "aer_device",
-           "threads_per_worker", "set_worker_threads", "worker_threads", "make_simulator"]
+__all__ = ["BACKENDS", "DEVICES", "AUTO_DDSIM_QUBITS", "AUTO_DDSIM_CIRCUIT_QUBITS", "check_backend",
+           "choose_backend", "aer_device", "threads_per_worker", "set_worker_threads", "worker_threads", "make_simulator"]
 
 BACKENDS = ("auto", "aer", "ddsim")
 DEVICES = ("auto", "cpu", "gpu")
