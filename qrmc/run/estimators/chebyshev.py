@@ -50,17 +50,22 @@ __all__ = ["ChebyshevAE", "MAX_ROUNDS", "centring_scale", "check_circuit", "dilu
 MAX_ROUNDS = 1_000_000
 GOLDEN = (math.sqrt(5) - 1) / 2
 CHECK_CANDIDATES = 4096  # above this many odd n, check rounds try a geometric subset
+CHECK_POINTS = 512  # far grid points a mass check weighs
 
 
 def check_circuit(post: GridPosterior, t_lo: float, t_hi: float, n_top: float, threshold: float,
-                  gap: float, share: float = 1.0) -> int | None:
+                  gap: float, share: float = 1.0, target: str = "mode") -> int | None:
     """The n of a check round, or None when at most `threshold` of the mass lies far outside the
     hull and that mass makes at most `share` of the posterior's second moment.
 
-    Far: more than `gap` hull widths outside [t_lo, t_hi].  The round tests the highest
-    far point against the main mode's mean with the odd n <= n_top that maximises the
-    smaller of the two Bernoulli KL divergences per oracle call, so it gains evidence
-    whichever of the two is true."""
+    Far: more than `gap` hull widths outside [t_lo, t_hi].  target="mode": the round tests the
+    highest far point against the main mode's mean with the odd n <= n_top that maximises the
+    smaller of the two Bernoulli KL divergences per oracle call, so it gains evidence whichever
+    of the two is true.  target="mass": against all the far mass at once, with the n whose
+    mass-weighted Bhattacharyya coefficient (the factor by which one shot shrinks the odds of
+    the far mass against the main mode, in the Chernoff sense) falls fastest per oracle call;
+    the highest far point is often one alias of the latest circuit while the truth lies in a
+    weaker tail the circuits chosen around the hull cannot see."""
     mass, t_alt, far_share, t_main = post.far_mode(t_lo, t_hi, gap)
     if mass <= threshold and far_share <= share:
         return None
@@ -70,10 +75,19 @@ def check_circuit(post: GridPosterior, t_lo: float, t_hi: float, n_top: float, t
     else:
         ns = np.unique(np.floor(np.geomspace(1, top, CHECK_CANDIDATES) / 2) * 2 + 1)
     pm = prob_one((ns - 1) / 2, t_main)
-    pa = prob_one((ns - 1) / 2, t_alt)
-    kl_ma = rel_entr(pm, pa) + rel_entr(1 - pm, 1 - pa)
-    kl_am = rel_entr(pa, pm) + rel_entr(1 - pa, 1 - pm)
-    score = np.minimum(kl_ma, kl_am) / ns
+    if target == "mass":
+        index = post.far_points(t_lo, t_hi, gap)
+        if index.size > CHECK_POINTS:  # the heaviest points carry the far mass
+            index = index[np.argsort(post.w[index])[-CHECK_POINTS:]]
+        wf = post.w[index] / post.w[index].sum()
+        pa = prob_one((ns[:, None] - 1) / 2, post.t[index][None, :])
+        bc = np.sqrt(pm[:, None] * pa) + np.sqrt((1 - pm[:, None]) * (1 - pa))
+        score = -np.log(np.clip(bc @ wf, 1e-300, 1.0)) / ns
+    else:
+        pa = prob_one((ns - 1) / 2, t_alt)
+        kl_ma = rel_entr(pm, pa) + rel_entr(1 - pm, 1 - pa)
+        kl_am = rel_entr(pa, pm) + rel_entr(1 - pa, 1 - pm)
+        score = np.minimum(kl_ma, kl_am) / ns
     best = int(np.argmax(score))
     return int(ns[best]) if score[best] > 0 else None
 
@@ -198,14 +212,16 @@ class ChebyshevAE(Estimator):
     """Largest odd n whose monotone branch holds the posterior's 1 − alias_risk hull, with check rounds."""
 
     name = "chebae"
-    design = 4  # 2: check rounds (fourth pass), 3: startup rounds (fifth pass), 4: diluted circuits (eighth)
+    # 2: check rounds (fourth pass), 3: startup rounds (fifth), 4: diluted circuits (eighth),
+    # 5: check rounds against all the far mass (ninth)
+    design = 5
 
     def __init__(self, shots: int = 1, alias_risk: float = 1e-2, points: int = 1024,
                  miss_factor: float = 0.5, jitter: float = 0.0, risk_floor: float | None = None,
                  reserve: float = 0.0, check: float | None = 1e-4, gap: float = 0.5,
                  slack: float = 0.0, share: float = 0.03, finish: float = 1.0,
                  startup: int = 15, fit: str = "hull", dilute: bool = True, dilute_floor: float = 0.8,
-                 margin: float = 0.0, tries: int = 8, place: str = "centre"):
+                 margin: float = 0.0, tries: int = 8, place: str = "centre", check_target: str = "mass"):
         if shots < 1 or points < 64 or not 0 < alias_risk < 1 or not 0 < miss_factor <= 1:
             raise ValueError("need shots >= 1, points >= 64, 0 < alias_risk < 1, 0 < miss_factor <= 1")
         if not 0 <= jitter < 1:
@@ -239,6 +255,9 @@ class ChebyshevAE(Estimator):
         if place not in ("centre", "edge"):
             raise ValueError("place must be 'centre' or 'edge'")
         self.place = place
+        if check_target not in ("mode", "mass"):
+            raise ValueError("check_target must be 'mode' or 'mass'")
+        self.check_target = check_target
 
     def estimate(self, sampler: Sampler, budget: Budget) -> Estimate:
         log = CircuitLog(sampler, budget)
@@ -275,7 +294,8 @@ class ChebyshevAE(Estimator):
                 n = startup_circuit(post, n, cap, self.shots)
             shots = self.shots
             scale, good = 1.0, 1
-            checked = None if self.check is None else check_circuit(post, lo, hi, n, self.check, self.gap, self.share)
+            checked = None if self.check is None else check_circuit(
+                post, lo, hi, n, self.check, self.gap, self.share, self.check_target)
             if checked is not None:
                 n = checked
             else:

@@ -159,12 +159,17 @@ class GridPosterior:
         mu = self.w @ self.t
         return float(math.sqrt(max(self.w @ (self.t * self.t) - mu * mu, 0.0)))
 
+    def far_points(self, t_lo: float, t_hi: float, gap: float) -> np.ndarray:
+        """Indices of the grid points more than `gap` widths of [t_lo, t_hi] outside it."""
+        width = t_hi - t_lo
+        return np.flatnonzero((self.t < t_lo - gap * width) | (self.t > t_hi + gap * width))
+
     def far_mode(self, t_lo: float, t_hi: float, gap: float) -> tuple[float, float, float, float]:
         """Of the grid more than `gap` widths of [t_lo, t_hi] outside it: its mass, its highest
         point (nan when empty) and its share of the posterior's second moment about the rest's
         mean; and that mean.  The share is what a far mode adds to the squared error of the mean."""
-        width = t_hi - t_lo
-        far = (self.t < t_lo - gap * width) | (self.t > t_hi + gap * width)
+        far = np.zeros(self.t.size, dtype=bool)
+        far[self.far_points(t_lo, t_hi, gap)] = True
         near = ~far
         w_near = self.w[near] / self.w[near].sum()
         t_main = float(w_near @ self.t[near])
