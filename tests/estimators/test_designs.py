@@ -152,6 +152,53 @@ def test_check_circuit_tells_the_far_mode_from_the_main_one_best_per_call():
     assert check_circuit(post, lo, hi, 41, threshold=0.9, gap=0.5) is None
 
 
+def _mass_score(post, lo, hi, m, gap=0.5):
+    """Independent model of a mass check's score: −log of the far points' mass-weighted
+    Bhattacharyya coefficient against the main mode's mean, per call, from sin²(mθ) in Python
+    loops over every far point (check_circuit keeps the heaviest CHECK_POINTS)."""
+    width = hi - lo
+    far = [(t, w) for t, w in zip(post.t, post.w) if t < lo - gap * width or t > hi + gap * width]
+    near = [(t, w) for t, w in zip(post.t, post.w) if lo - gap * width <= t <= hi + gap * width]
+    theta_main = math.pi / 2 * sum(t * w for t, w in near) / sum(w for _, w in near)
+    p = math.sin(m * theta_main) ** 2
+    total = sum(w * (math.sqrt(p * math.sin(m * math.pi * t / 2) ** 2)
+                     + math.sqrt((1 - p) * math.cos(m * math.pi * t / 2) ** 2)) for t, w in far)
+    return -math.log(total / sum(w for _, w in far)) / m
+
+
+def test_a_mass_check_weighs_all_the_far_mass_not_its_highest_point():
+    # Seed 621 at a = 1/2, 10³ calls (the eighth pass' longest run, 47.3 σ/N), after 39 rounds:
+    # the highest far point is one alias, and the check against it (n = 53) leaves the rest of the
+    # far mass — the side the truth lies on — almost as it was.
+    est = make_estimator("chebae", check_target="mode").estimate(
+        ExactSampler(0.5, np.random.SeedSequence([621, 20261216])), Budget(max_oracle_calls=1000))
+    post = GridPosterior.from_records(est.records[:39])
+    lo, hi = post.hpd_t(0.99)
+    assert post.far_points(lo, hi, 0.5).size > 512   # the truncation to the heaviest points is in play
+    by_mode = check_circuit(post, lo, hi, 201, 1e-4, 0.5, 0.03)
+    by_mass = check_circuit(post, lo, hi, 201, 1e-4, 0.5, 0.03, target="mass")
+    scores = {m: _mass_score(post, lo, hi, m) for m in range(1, 202, 2)}
+    best = max(scores, key=scores.get)
+    assert scores[by_mass] >= 0.99 * scores[best]
+    assert by_mode != by_mass and scores[by_mode] < 0.5 * scores[best]
+
+
+@pytest.mark.parametrize("seed", [621, 287])
+def test_chebae_mass_checks_pull_back_the_eighth_pass_longest_runs(seed):
+    # a = 1/2, 10³ calls: with check rounds against the highest far point these runs end 47.3 and
+    # 34.7 σ/N off (the eighth pass' sweep); against all the far mass, within 20 σ/N, covered.
+    a, calls, sigma = 0.5, 1000, 0.5
+
+    def run(**options):
+        return make_estimator("chebae", **options).estimate(
+            ExactSampler(a, np.random.SeedSequence([seed, 20261216])), Budget(max_oracle_calls=calls))
+
+    bad = run(check_target="mode")
+    assert abs(bad.value - a) * calls / sigma > 30
+    good = run()
+    assert good.ci_low <= a <= good.ci_high and abs(good.value - a) * calls / sigma <= 20
+
+
 def dense_gain(records, ns, shots=1, points=100_001):
     """Independent model: log(Var[a] / E[Var[a] after `shots` shots at n]) / n on a dense θ grid."""
     theta, w, a = dense_posterior(records, points)
@@ -325,11 +372,14 @@ def test_chebae_checks_a_far_mode_by_its_share_of_the_second_moment_not_only_its
     # Seed 828 of the sweep at a = 0.01, 10⁴ calls, with slack 0.1: a chain of rare
     # outcomes leaves the truth a mode of mass < 10⁻⁴ but ~300 σ/N away.  Checking by mass
     # alone lets the run end there (463 σ/N, interval excluding the truth); the 3% share
-    # of the second moment catches it.  (The fourth pass' design: no startup rounds.)
+    # of the second moment catches it.  (The fourth pass' design: no startup rounds, check rounds
+    # against the highest far point; the ninth pass' check against all the far mass saves this run
+    # by mass alone.)
     a, calls = 0.01, 10_000
 
     def run(**options):
-        return make_estimator("chebae", slack=0.1, startup=0, dilute=False, **options).estimate(
+        return make_estimator("chebae", slack=0.1, startup=0, dilute=False, check_target="mode",
+                              **options).estimate(
             ExactSampler(a, np.random.SeedSequence([828, 20261216])), Budget(max_oracle_calls=calls))
 
     bad = run(share=1.0)
@@ -348,7 +398,7 @@ def test_chebae_check_rounds_pull_back_a_run_the_data_pushed_to_an_alias():
     a, calls = 0.9, 1000
 
     def run(**options):
-        return make_estimator("chebae", startup=0, dilute=False, **options).estimate(
+        return make_estimator("chebae", startup=0, dilute=False, check_target="mode", **options).estimate(
             ExactSampler(a, np.random.SeedSequence([781, 20261216])), Budget(max_oracle_calls=calls))
 
     sigma = math.sqrt(a * (1 - a))
@@ -362,7 +412,8 @@ def test_chebae_check_rounds_pull_back_a_run_the_data_pushed_to_an_alias():
 
 @pytest.mark.parametrize("options", [{"check": 0.0}, {"check": 1.0}, {"share": 0.0}, {"share": 1.5},
                                      {"slack": -0.1}, {"slack": 0.5}, {"gap": -1.0}, {"reserve": 1.0},
-                                     {"finish": 0.5}, {"startup": -1}, {"fit": "hulls"}, {"fit": 1}])
+                                     {"finish": 0.5}, {"startup": -1}, {"fit": "hulls"}, {"fit": 1},
+                                     {"check_target": "modes"}, {"check_target": None}])
 def test_chebae_refuses_options_outside_their_range(options):
     with pytest.raises(ValueError):
         make_estimator("chebae", **options)

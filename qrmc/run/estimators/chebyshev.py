@@ -14,8 +14,10 @@ and the reported value and interval are those of `bae` (posterior mean, HPD at
 
 Check rounds: whenever more than `check` of the posterior's mass, or more than `share`
 of its second moment, lies farther than `gap` hull widths outside the hull, the next
-round instead runs the circuit (n no larger than the round's) that best tells the
-strongest such mode from the main one, per oracle call.
+round instead runs the circuit (n no larger than the round's) that best tells all that far
+mass from the main mode, per oracle call (`check_target="mass"`, ninth pass; "mode", the
+strongest far point alone, left runs whose truth lay in a weaker tail: a = 1/2, seed 621,
+47.3 σ/N).
 Without them a run that the data pushed to an alias settles there for good, since every
 later circuit is chosen around it: a dozen equal coin flips at a = 1/2, or a slow drift
 at a = 1e-4 (docs/estimators.md, fourth pass).
