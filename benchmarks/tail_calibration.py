@@ -61,13 +61,18 @@ def main(argv=None):
     points = [(float(a), int(n)) for a, n in (item.split(":") for item in args.points.split(","))]
     if any(not 0 < a < 1 for a, _ in points):
         parser.error("--points: every a must lie in (0, 1)")
+    if any(n < 1 for _, n in points) or args.seeds < 1 or args.jobs < 1:
+        parser.error("--points' budgets, --seeds and --jobs must be at least 1")
     specs = [s for s in args.estimators.split(";") if s]
     chunk = max(1, math.ceil(args.seeds / (4 * args.jobs)))
     tasks = [(spec, a, n, lo, min(lo + chunk, args.seeds))
              for spec in specs for a, n in points for lo in range(0, args.seeds, chunk)]
     start = time.time()
-    with Pool(args.jobs) as pool:
-        parts = pool.map(runs, tasks)
+    if args.jobs == 1:
+        parts = [runs(task) for task in tasks]
+    else:
+        with Pool(args.jobs) as pool:
+            parts = pool.map(runs, tasks)
     rows = []
     for spec in specs:
         for a, n in points:
