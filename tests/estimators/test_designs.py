@@ -168,8 +168,9 @@ def _mass_score(post, lo, hi, m, gap=0.5):
 
 def test_a_mass_check_weighs_all_the_far_mass_not_its_highest_point():
     # Seed 621 at a = 1/2, 10³ calls (the eighth pass' longest run, 47.3 σ/N), after 39 rounds:
-    # the highest far point is one alias, and the check against it (n = 53) leaves the rest of the
-    # far mass — the side the truth lies on — almost as it was.
+    # 7e-3 of the mass lies right of the hull t ∈ [0.470, 0.545], spread over hundreds of points.
+    # Allowed n up to 201, the check against its highest point (t = 0.603) takes n = 53, which
+    # separates that one point and leaves the odds of the rest almost as they were.
     est = make_estimator("chebae", check_target="mode").estimate(
         ExactSampler(0.5, np.random.SeedSequence([621, 20261216])), Budget(max_oracle_calls=1000))
     post = GridPosterior.from_records(est.records[:39])
@@ -184,9 +185,11 @@ def test_a_mass_check_weighs_all_the_far_mass_not_its_highest_point():
 
 
 @pytest.mark.parametrize("seed", [621, 287])
-def test_chebae_mass_checks_pull_back_the_eighth_pass_longest_runs(seed):
+def test_chebae_mass_checks_end_the_eighth_pass_longest_runs_within_20(seed):
     # a = 1/2, 10³ calls: with check rounds against the highest far point these runs end 47.3 and
     # 34.7 σ/N off (the eighth pass' sweep); against all the far mass, within 20 σ/N, covered.
+    # The two designs part at the first check round (seed 621: n = 3 against n = 5 at round 34), so
+    # this pins two seeds; the tail itself is measured over 18,000 runs (docs/estimators.md).
     a, calls, sigma = 0.5, 1000, 0.5
 
     def run(**options):
@@ -197,6 +200,33 @@ def test_chebae_mass_checks_pull_back_the_eighth_pass_longest_runs(seed):
     assert abs(bad.value - a) * calls / sigma > 30
     good = run()
     assert good.ci_low <= a <= good.ci_high and abs(good.value - a) * calls / sigma <= 20
+
+
+@pytest.mark.parametrize("a,calls", [(0.01, 100), (0.5, 1000)])
+def test_mass_past_startup_tests_the_highest_point_while_n_is_small(monkeypatch, a, calls):
+    # Every check round of the variant asks for the mass target exactly when the round's n is
+    # above startup, and its records are those of a run whose check rounds were so chosen by hand.
+    from qrmc.run.estimators import chebyshev
+
+    asked, real = [], chebyshev.check_circuit
+
+    def spy(post, lo, hi, n_top, threshold, gap, share, target):
+        asked.append((n_top, target))
+        return real(post, lo, hi, n_top, threshold, gap, share, target)
+
+    def by_hand(post, lo, hi, n_top, threshold, gap, share, target):
+        return real(post, lo, hi, n_top, threshold, gap, share, "mass" if n_top > 15 else "mode")
+
+    def run(patch, **options):
+        monkeypatch.setattr(chebyshev, "check_circuit", patch)
+        return make_estimator("chebae", **options).estimate(
+            ExactSampler(a, np.random.SeedSequence([3, 20261216])), Budget(max_oracle_calls=calls))
+
+    variant = run(spy, check_target="mass-past-startup")
+    targets = {target for _, target in asked}
+    assert targets == ({"mode"} if calls < 1000 else {"mode", "mass"})
+    assert all((target == "mass") == (n_top > 15) for n_top, target in asked)
+    assert run(by_hand).records == variant.records
 
 
 def dense_gain(records, ns, shots=1, points=100_001):
@@ -413,7 +443,8 @@ def test_chebae_check_rounds_pull_back_a_run_the_data_pushed_to_an_alias():
 @pytest.mark.parametrize("options", [{"check": 0.0}, {"check": 1.0}, {"share": 0.0}, {"share": 1.5},
                                      {"slack": -0.1}, {"slack": 0.5}, {"gap": -1.0}, {"reserve": 1.0},
                                      {"finish": 0.5}, {"startup": -1}, {"fit": "hulls"}, {"fit": 1},
-                                     {"check_target": "modes"}, {"check_target": None}])
+                                     {"check_target": "modes"}, {"check_target": None},
+                                     {"check_target": "mass-past-start"}])
 def test_chebae_refuses_options_outside_their_range(options):
     with pytest.raises(ValueError):
         make_estimator("chebae", **options)

@@ -239,12 +239,13 @@ def test_sweep_coverage(name, a, budget):
     assert coverage >= 0.95 - 3 * math.sqrt(0.95 * 0.05 / seeds)
 
 
-# Runs of 1,000 beyond 25 σ/N (docs/estimators.md, eighth pass): at a = 1/2 with 10³ calls seeds
-# 621 (47.3, a drift the check rounds found too late), 287 (34.7) and 580 (33.7); at a = 0.01 with
-# 10⁴ calls one at 29.3.  (The fifth pass' design: a = 0.05 seed 122 at 29.4, a = 1/2 seed 522 at 32.3.)
-# At 10⁵ calls (300 seeds) one run at a = 0.01 ends 27.2 σ/N off.
-LONG_TAIL = {(0.01, 10_000): "a run ends 29.3 σ/N off", (0.5, 1000): "seed 621 ends 47.3 σ/N off",
-             (0.01, 100_000): "a run ends 27.2 σ/N off"}
+# Runs beyond 25 σ/N (docs/estimators.md, ninth pass), 1,000 seeds at 10³ and 10⁴ calls: at 10⁴,
+# a = 10⁻⁴ (26.7), 1/2 (25.1) and 0.9 (26.2); 300 seeds at 10⁵: a = 0.01 (27.7) and 1 − 10⁻⁴
+# (26.6).  (The eighth pass' design: a = 1/2 with 10³ calls, seeds 621 at 47.3, 287 at 34.7 and
+# 580 at 33.7; a = 0.01 at 29.3 with 10⁴ and 27.2 with 10⁵.)
+LONG_TAIL = {(1e-4, 10_000): "a run ends 26.7 σ/N off", (0.5, 10_000): "a run ends 25.1 σ/N off",
+             (0.9, 10_000): "a run ends 26.2 σ/N off", (0.01, 100_000): "a run ends 27.7 σ/N off",
+             (1 - 1e-4, 100_000): "a run ends 26.6 σ/N off"}
 
 
 def sweep_points():
@@ -269,7 +270,7 @@ def test_sweep_default_calibrated(a, calls):
     # being itself uncertain by ~7%; on 300 it is 2.35.
     seeds = 1000 if calls < 100_000 else 300
     _, c, worst, calibration, _, _ = sweep(DEFAULT_ESTIMATOR, a, seeds, salt=20261216, max_oracle_calls=calls)
-    # The eighth pass (docs/estimators.md), 1,000 seeds at 10³ and 10⁴ calls: hw/RMSE
-    # 1.96-2.32, C 4.28-4.92, worst 15-25 σ/N but for LONG_TAIL; the third pass' alias runs
-    # (462 σ/N, C 15.9) fail this.  At 10⁵ calls (300 seeds): hw/RMSE 2.03-2.35, C 4.27-4.86.
+    # The ninth pass (docs/estimators.md), 1,000 seeds at 10³ and 10⁴ calls: hw/RMSE
+    # 1.95-2.34, C 4.17-4.65, worst 13-23 σ/N but for LONG_TAIL; the third pass' alias runs
+    # (462 σ/N, C 15.9) fail this.  At 10⁵ calls (300 seeds): hw/RMSE 1.93-2.32, C 4.19-5.09.
     assert 1.4 <= calibration <= 2.7 and c <= 6.0 and worst <= 25

@@ -17,7 +17,7 @@ of its second moment, lies farther than `gap` hull widths outside the hull, the 
 round instead runs the circuit (n no larger than the round's) that best tells all that far
 mass from the main mode, per oracle call (`check_target="mass"`, ninth pass; "mode", the
 strongest far point alone, left runs whose truth lay in a weaker tail: a = 1/2, seed 621,
-47.3 σ/N).
+47.3 σ/N; "mass-past-startup": "mode" while the round's n is at most `startup`).
 Without them a run that the data pushed to an alias settles there for good, since every
 later circuit is chosen around it: a dozen equal coin flips at a = 1/2, or a slow drift
 at a = 1e-4 (docs/estimators.md, fourth pass).
@@ -257,8 +257,8 @@ class ChebyshevAE(Estimator):
         if place not in ("centre", "edge"):
             raise ValueError("place must be 'centre' or 'edge'")
         self.place = place
-        if check_target not in ("mode", "mass"):
-            raise ValueError("check_target must be 'mode' or 'mass'")
+        if check_target not in ("mode", "mass", "mass-past-startup"):
+            raise ValueError("check_target must be 'mode', 'mass' or 'mass-past-startup'")
         self.check_target = check_target
 
     def estimate(self, sampler: Sampler, budget: Budget) -> Estimate:
@@ -296,8 +296,11 @@ class ChebyshevAE(Estimator):
                 n = startup_circuit(post, n, cap, self.shots)
             shots = self.shots
             scale, good = 1.0, 1
+            target = self.check_target
+            if target == "mass-past-startup":  # studied, not kept (ninth pass)
+                target = "mass" if n > self.startup else "mode"
             checked = None if self.check is None else check_circuit(
-                post, lo, hi, n, self.check, self.gap, self.share, self.check_target)
+                post, lo, hi, n, self.check, self.gap, self.share, target)
             if checked is not None:
                 n = checked
             else:
