@@ -170,7 +170,7 @@ def test_results_of_another_design_are_recomputed_not_mixed(src, tmp_path):
     recs = [json.loads(line) for line in lines]
     assert {r["estimator_design"] for r in recs} == {5}
     old, older, odd = dict(recs[0]), dict(recs[1]), dict(recs[2])
-    old["estimator_design"] = 3
+    old["estimator_design"] = 4  # the eighth pass' chebae
     del older["estimator_design"]  # written before the field existed: design 1
     odd["estimator_design"] = 5.0  # not a whole number as qrmc writes it
     lines[0], lines[1], lines[2] = json.dumps(old), json.dumps(older), json.dumps(odd)

@@ -16,8 +16,8 @@ Check rounds: whenever more than `check` of the posterior's mass, or more than `
 of its second moment, lies farther than `gap` hull widths outside the hull, the next
 round instead runs the circuit (n no larger than the round's) that best tells all that far
 mass from the main mode, per oracle call (`check_target="mass"`, ninth pass; "mode", the
-strongest far point alone, left runs whose truth lay in a weaker tail: a = 1/2, seed 621,
-47.3 σ/N; "mass-past-startup": "mode" while the round's n is at most `startup`).
+strongest far point alone, left twice as many runs beyond 20 σ/N over 18,000 runs of 10³ and
+10⁴ calls; "mass-past-startup": "mode" while the round's n is at most `startup`, studied).
 Without them a run that the data pushed to an alias settles there for good, since every
 later circuit is chosen around it: a dozen equal coin flips at a = 1/2, or a slow drift
 at a = 1e-4 (docs/estimators.md, fourth pass).
@@ -66,8 +66,8 @@ def check_circuit(post: GridPosterior, t_lo: float, t_hi: float, n_top: float, t
     of the two is true.  target="mass": against all the far mass at once, with the n whose
     mass-weighted Bhattacharyya coefficient (the factor by which one shot shrinks the odds of
     the far mass against the main mode, in the Chernoff sense) falls fastest per oracle call;
-    the highest far point is often one alias of the latest circuit while the truth lies in a
-    weaker tail the circuits chosen around the hull cannot see."""
+    the far mass is seldom one point, and a test against its highest one leaves the odds of
+    the rest almost as they were (docs/estimators.md, ninth pass)."""
     mass, t_alt, far_share, t_main = post.far_mode(t_lo, t_hi, gap)
     if mass <= threshold and far_share <= share:
         return None
