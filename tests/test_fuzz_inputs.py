@@ -84,6 +84,12 @@ def _check_refusal(folder, exc, named):
     assert not os.path.exists(out)
 
 
+def _listed_files(text):
+    """The file names a manifest's files[] entries give (those that are strings)."""
+    files = json.loads(text).get("files")
+    return [e["file"] for e in files if isinstance(e, dict) and isinstance(e.get("file"), str)]
+
+
 def _manifest_property(folder, data):
     path = os.path.join(folder, "manifest.json")
     original = open(path, "rb").read()
@@ -101,6 +107,9 @@ def _manifest_property(folder, data):
             read_oracles(folder)
         except InputError as exc:
             names = ["manifest.json"] + [f for f in os.listdir(folder) if f.endswith(".qasm")]
+            if "but missing" in str(exc):  # a file the edited manifest lists and the folder lacks
+                assert "manifest.json as files[" in str(exc), str(exc)
+                names = [os.path.join(folder, f) for f in _listed_files(text)]
             _check_refusal(folder, exc, names)
         assert _nothing_written(folder, before)
     finally:
@@ -111,6 +120,26 @@ def _manifest_property(folder, data):
 @given(data=st.data())
 def test_fuzz_manifest_fast(folder, data):
     _manifest_property(folder, data)
+
+
+@pytest.mark.parametrize("name", ["0", "px_9_9_r.qasm", "sub/px_1_1_r.qasm"])
+def test_a_manifest_listing_a_missing_file_names_it_and_the_field(folder, name):
+    # Found by the fuzz test above: the message named the missing file but not where it was listed.
+    path = os.path.join(folder, "manifest.json")
+    original = open(path, "rb").read()
+    before = sorted(os.listdir(folder))
+    try:
+        doc = json.loads(original)
+        doc["files"][0]["file"] = name
+        open(path, "w").write(json.dumps(doc))
+        with pytest.raises(InputError) as info:
+            read_oracles(folder)
+        assert info.value.file == os.path.join(folder, name)
+        assert f"{path} as files[0].file but missing" in str(info.value)
+        _check_refusal(folder, info.value, [name])
+        assert _nothing_written(folder, before)
+    finally:
+        open(path, "wb").write(original)
 
 
 @pytest.mark.slow

@@ -54,7 +54,7 @@ def read_oracles(folder, *, accept_edited: bool = False) -> tuple[dict, list[Ora
     for i, e in enumerate(manifest["files"]):
         path = resolve_inside(folder, e["file"], man_path, f"files[{i}].file")
         data = read_regular_bytes(path, "QASM file", max_bytes=MAX_QASM_BYTES,
-                                  missing="listed in the manifest but missing")
+                                  missing=f"listed in {man_path} as files[{i}].file but missing")
         try:
             text = data.decode("utf-8")
         except UnicodeDecodeError as exc:
