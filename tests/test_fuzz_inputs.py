@@ -2,6 +2,7 @@
 the counts file.  The property: exit 0 or exit 2, never a traceback, nothing written on error, and the
 message names the file.  A fast slice runs by default; `-m slow` runs >= 10,000 examples of each."""
 
+import contextlib
 import copy
 import json
 import os
@@ -90,11 +91,19 @@ def _listed_files(text):
     return [e["file"] for e in files if isinstance(e, dict) and isinstance(e.get("file"), str)]
 
 
-def _manifest_property(folder, data):
+@contextlib.contextmanager
+def _manifest_restored(folder):
+    """(path, original bytes, listing) of the folder's manifest, put back afterwards."""
     path = os.path.join(folder, "manifest.json")
     original = open(path, "rb").read()
-    before = sorted(os.listdir(folder))
     try:
+        yield path, original, sorted(os.listdir(folder))
+    finally:
+        open(path, "wb").write(original)
+
+
+def _manifest_property(folder, data):
+    with _manifest_restored(folder) as (path, original, before):
         doc = json.loads(original)
         if data.draw(st.booleans()):
             text = json.dumps(_mutate(doc, data)).encode()
@@ -112,8 +121,6 @@ def _manifest_property(folder, data):
                 names = [os.path.join(folder, f) for f in _listed_files(text)]
             _check_refusal(folder, exc, names)
         assert _nothing_written(folder, before)
-    finally:
-        open(path, "wb").write(original)
 
 
 @FAST
@@ -125,10 +132,7 @@ def test_fuzz_manifest_fast(folder, data):
 @pytest.mark.parametrize("name", ["0", "px_9_9_r.qasm", "sub/px_1_1_r.qasm"])
 def test_a_manifest_listing_a_missing_file_names_it_and_the_field(folder, name):
     # Found by the fuzz test above: the message named the missing file but not where it was listed.
-    path = os.path.join(folder, "manifest.json")
-    original = open(path, "rb").read()
-    before = sorted(os.listdir(folder))
-    try:
+    with _manifest_restored(folder) as (path, original, before):
         doc = json.loads(original)
         doc["files"][0]["file"] = name
         open(path, "w").write(json.dumps(doc))
@@ -138,8 +142,6 @@ def test_a_manifest_listing_a_missing_file_names_it_and_the_field(folder, name):
         assert f"{path} as files[0].file but missing" in str(info.value)
         _check_refusal(folder, info.value, [name])
         assert _nothing_written(folder, before)
-    finally:
-        open(path, "wb").write(original)
 
 
 @pytest.mark.slow
