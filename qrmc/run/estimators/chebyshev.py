@@ -94,6 +94,20 @@ def check_circuit(post: GridPosterior, t_lo: float, t_hi: float, n_top: float, t
     return int(ns[best]) if score[best] > 0 else None
 
 
+def near_hull(post: GridPosterior, t_lo: float, t_hi: float, threshold: float, near_gap: float,
+              reach: float, shape: str = "stretch") -> tuple[float, float]:
+    """The interval a round's branch should hold: the hull, moved out by `reach` hull widths on
+    each side where more than `threshold` of the mass lies beyond `near_gap` widths outside it
+    ("stretch": that end moves; "shift": the whole hull moves, when one side only)."""
+    width = t_hi - t_lo
+    low = post.cdf_t(t_lo - near_gap * width) > threshold
+    high = 1.0 - post.cdf_t(t_hi + near_gap * width) > threshold
+    if shape == "shift" and low != high:
+        step = -reach * width if low else reach * width
+        return max(0.0, t_lo + step), min(1.0, t_hi + step)
+    return (max(0.0, t_lo - reach * width) if low else t_lo), (min(1.0, t_hi + reach * width) if high else t_hi)
+
+
 def largest_holding_n(post: GridPosterior, risk: float, cap: float, n_floor: int = 3,
                       hull: tuple[float, float] | None = None) -> int | None:
     """Largest odd n in [n_floor, cap] one of whose monotone branches holds 1 − risk of the
@@ -215,15 +229,17 @@ class ChebyshevAE(Estimator):
 
     name = "chebae"
     # 2: check rounds (fourth pass), 3: startup rounds (fifth), 4: diluted circuits (eighth),
-    # 5: check rounds against all the far mass (ninth)
-    design = 5
+    # 5: check rounds against all the far mass (ninth), 6: near rounds (tenth)
+    design = 6
 
     def __init__(self, shots: int = 1, alias_risk: float = 1e-2, points: int = 1024,
                  miss_factor: float = 0.5, jitter: float = 0.0, risk_floor: float | None = None,
                  reserve: float = 0.0, check: float | None = 1e-4, gap: float = 0.5,
                  slack: float = 0.0, share: float = 0.03, finish: float = 1.0,
                  startup: int = 15, fit: str = "hull", dilute: bool = True, dilute_floor: float = 0.8,
-                 margin: float = 0.0, tries: int = 8, place: str = "centre", check_target: str = "mass"):
+                 margin: float = 0.0, tries: int = 8, place: str = "centre", check_target: str = "mass",
+                 near: float | None = 1e-4, near_gap: float = 0.25, near_reach: float = 0.3,
+                 near_shape: str = "stretch"):
         if shots < 1 or points < 64 or not 0 < alias_risk < 1 or not 0 < miss_factor <= 1:
             raise ValueError("need shots >= 1, points >= 64, 0 < alias_risk < 1, 0 < miss_factor <= 1")
         if not 0 <= jitter < 1:
@@ -260,6 +276,12 @@ class ChebyshevAE(Estimator):
         if check_target not in ("mode", "mass", "mass-past-startup"):
             raise ValueError("check_target must be 'mode', 'mass' or 'mass-past-startup'")
         self.check_target = check_target
+        if near is not None and not 0 < near < 1 or not 0 <= near_gap or not 0 < near_reach <= 1 \
+                or near_shape not in ("stretch", "shift"):
+            raise ValueError("need near in (0, 1) (or None), near_gap >= 0, 0 < near_reach <= 1 and near_shape "
+                             "'stretch' or 'shift'")
+        self.near, self.near_gap = (None if near is None else float(near)), float(near_gap)
+        self.near_reach, self.near_shape = float(near_reach), near_shape
 
     def estimate(self, sampler: Sampler, budget: Budget) -> Estimate:
         log = CircuitLog(sampler, budget)
@@ -280,18 +302,21 @@ class ChebyshevAE(Estimator):
                 # An alias taken at n costs an error ~1/n: hold small-n steps stricter.
                 risk = min(risk, self.risk_floor * n_used)
             lo, hi = post.hpd_t(1 - risk)
+            # The branch holds [f_lo, f_hi]; check rounds look outside the hull itself.
+            f_lo, f_hi = (lo, hi) if self.near is None else near_hull(
+                post, lo, hi, self.near, self.near_gap, self.near_reach, self.near_shape)
             # finish > 1: leave room for that many rounds of the last circuit, so one
             # rare outcome at the end can still be corrected.
             cap = max(min(left / (self.shots * self.finish), post.max_n()), 1.0)
             if self.jitter:
                 # Cap n at a fraction 1 − jitter·u of the largest fitting n, u a golden-ratio
                 # sequence (deterministic), so successive n do not share aliases.
-                top = largest_fitting_n(lo, hi, cap, self.slack) or 1
+                top = largest_fitting_n(f_lo, f_hi, cap, self.slack) or 1
                 cap = max(1.0, top * (1 - self.jitter * ((step * GOLDEN) % 1.0)))
             if self.fit == "mass":
                 n = largest_holding_n(post, risk, cap, hull=(lo, hi)) or 1
             else:
-                n = largest_fitting_n(lo, hi, cap, self.slack) or 1  # n = 1 holds any hull
+                n = largest_fitting_n(f_lo, f_hi, cap, self.slack) or 1  # n = 1 holds any hull
             if n <= self.startup:
                 n = startup_circuit(post, n, cap, self.shots)
             shots = self.shots
@@ -305,7 +330,7 @@ class ChebyshevAE(Estimator):
                 n = checked
             else:
                 if diluting and n > self.startup:  # the round's n: the rule's or a startup round's
-                    n, scale, good = diluted_circuit(post, lo, hi, n, cap, self.dilute_floor, self.margin,
+                    n, scale, good = diluted_circuit(post, f_lo, f_hi, n, cap, self.dilute_floor, self.margin,
                                                      self.tries, self.place)
                 if n > 1 and self.reserve:
                     # Keep a fraction of the calls at n = 1, which has no aliases; the deficit
