@@ -11,7 +11,7 @@ from scipy.stats import binom, entropy
 from qrmc.run.estimators import Budget, ExactSampler, make_estimator
 from qrmc.run.estimators.angles import angle_from_amplitude
 from qrmc.run.estimators.angles import largest_fitting_n
-from qrmc.run.estimators.chebyshev import check_circuit, largest_holding_n, startup_circuit
+from qrmc.run.estimators.chebyshev import check_circuit, largest_holding_n, near_hull, startup_circuit
 from qrmc.run.estimators.posterior import GridPosterior
 from support.dense_posterior import dense_posterior
 
@@ -65,7 +65,8 @@ def test_hpd_in_t_is_the_hpd_in_a_mapped_back():
 
 def test_chebae_runs_the_largest_circuit_whose_branch_holds_the_interval():
     # The rule alone: no slack, no startup, check, reserve or diluted rounds between the steps.
-    est = make_estimator("chebae", alias_risk=1e-3, slack=0.0, check=None, startup=0, dilute=False).estimate(
+    est = make_estimator("chebae", alias_risk=1e-3, slack=0.0, check=None, startup=0, dilute=False,
+                         near=None).estimate(
         ExactSampler(0.3, 7), Budget(max_oracle_calls=1000))
     ns = [2 * k + 1 for k, _, _ in est.records]
     # Not tied to a growth ratio: some step grows n by less than 2 (IQAE's min_ratio).
@@ -171,7 +172,7 @@ def test_a_mass_check_weighs_all_the_far_mass_not_its_highest_point():
     # 7e-3 of the mass lies right of the hull t ∈ [0.470, 0.545], spread over hundreds of points.
     # Allowed n up to 201, the check against its highest point (t = 0.603) takes n = 53, which
     # separates that one point and leaves the odds of the rest almost as they were.
-    est = make_estimator("chebae", check_target="mode").estimate(
+    est = make_estimator("chebae", check_target="mode", near=None).estimate(
         ExactSampler(0.5, np.random.SeedSequence([621, 20261216])), Budget(max_oracle_calls=1000))
     post = GridPosterior.from_records(est.records[:39])
     lo, hi = post.hpd_t(0.99)
@@ -196,9 +197,52 @@ def test_chebae_mass_checks_end_the_eighth_pass_longest_runs_within_20(seed):
         return make_estimator("chebae", **options).estimate(
             ExactSampler(a, np.random.SeedSequence([seed, 20261216])), Budget(max_oracle_calls=calls))
 
-    bad = run(check_target="mode")
+    bad = run(check_target="mode", near=None)
     assert abs(bad.value - a) * calls / sigma > 30
-    good = run()
+    good = run(near=None)
+    assert good.ci_low <= a <= good.ci_high and abs(good.value - a) * calls / sigma <= 20
+
+
+def _ninth_pass(a, calls, seed):
+    return make_estimator("chebae", near=None).estimate(
+        ExactSampler(a, np.random.SeedSequence([seed, 20261216])), Budget(max_oracle_calls=calls))
+
+
+@pytest.mark.parametrize("rounds, low, high", [(83, True, False), (88, True, True)])
+def test_near_hull_stretches_each_side_whose_tail_holds_the_mass(rounds, low, high):
+    # Seed 469 at a = 1/2, 10⁴ calls, the ninth pass (no near rounds): at round 81 one rare outcome
+    # (n = 427, the truth by its branch end) leaves the truth just below the 99% hull.  Two rounds
+    # later 3.0e-4 of the mass lies more than a quarter hull width below it and 1.4e-5 above.
+    records = _ninth_pass(0.5, 10_000, 469).records[:rounds]
+    post = GridPosterior.from_records(records)
+    lo, hi = post.hpd_t(0.99)
+    width = hi - lo
+    theta, w, _ = dense_posterior(records, 2_000_001)   # independent model of the same tails
+    t = 2 * theta / math.pi
+    below, above = w[t < lo - 0.25 * width].sum(), w[t > hi + 0.25 * width].sum()
+    assert (below > 3.6e-5, above > 3.6e-5) == (low, high)   # away from the default threshold, 3e-5
+    assert (below < 2.4e-5 or low) and (above < 2.4e-5 or high)
+    stretched = near_hull(post, lo, hi, 3e-5, 0.25, 0.3)
+    assert stretched == pytest.approx((lo - 0.3 * width if low else lo, hi + 0.3 * width if high else hi), abs=1e-15)
+    # "shift" moves the whole hull when one side only holds the tail
+    shifted = near_hull(post, lo, hi, 3e-5, 0.25, 0.3, "shift")
+    assert shifted == (stretched if low and high else pytest.approx((lo - 0.3 * width, hi - 0.3 * width), abs=1e-15))
+    assert near_hull(post, lo, hi, 0.5, 0.25, 0.3) == (lo, hi)   # no side holds half the mass
+
+
+@pytest.mark.parametrize("a, calls, seed, before", [(0.5, 10_000, 469, 25.1), (0.5, 10_000, 318, 24.3),
+                                                   (0.1, 1000, 191, 22.5)])
+def test_near_rounds_end_the_ninth_pass_longest_runs_within_20(a, calls, seed, before):
+    # One rare outcome late in the run leaves the truth a few tenths of a hull width outside the hull,
+    # too near to be far mass for the check rounds; every later branch is fitted to the hull, so the
+    # truth lies beyond its end and the data cannot tell it from its mirror inside.  Near rounds give
+    # the branch the side where that tail lies.  (The tail itself: 18,000 runs, docs/estimators.md.)
+    sigma = math.sqrt(a * (1 - a))
+    bad = _ninth_pass(a, calls, seed)
+    assert abs(bad.value - a) * calls / sigma == pytest.approx(before, abs=0.05)
+    assert not bad.ci_low <= a <= bad.ci_high
+    good = make_estimator("chebae").estimate(
+        ExactSampler(a, np.random.SeedSequence([seed, 20261216])), Budget(max_oracle_calls=calls))
     assert good.ci_low <= a <= good.ci_high and abs(good.value - a) * calls / sigma <= 20
 
 
@@ -279,7 +323,7 @@ def test_chebae_startup_leaves_n_1_early_and_costs_less_at_a_03():
         c = math.sqrt(np.mean([(e.value - a) ** 2 for e in out])) * calls / math.sqrt(a * (1 - a))
         return first, c
 
-    first_rule, c_rule = runs(startup=0, dilute=False)
+    first_rule, c_rule = runs(startup=0, dilute=False, near=None)
     first, c = runs()
     assert np.median(first_rule) > 100 and max(first) <= 25
     assert c <= 5.0 < c_rule
@@ -335,7 +379,7 @@ def test_chebae_keeps_its_reserve_of_calls_at_n_1(a, calls):
 def test_chebae_reserve_pulls_back_a_run_settled_on_a_far_alias(seed, calls, broken):
     # The third pass' design (4 shots a round, no slack, no check rounds), with and without its reserve.
     a = 0.5
-    third = {"shots": 4, "slack": 0.0, "check": None, "startup": 0, "dilute": False, **broken}
+    third = {"shots": 4, "slack": 0.0, "check": None, "startup": 0, "dilute": False, "near": None, **broken}
 
     def run(**options):
         return make_estimator("chebae", **{**third, **options}).estimate(
@@ -408,7 +452,7 @@ def test_chebae_checks_a_far_mode_by_its_share_of_the_second_moment_not_only_its
     a, calls = 0.01, 10_000
 
     def run(**options):
-        return make_estimator("chebae", slack=0.1, startup=0, dilute=False, check_target="mode",
+        return make_estimator("chebae", slack=0.1, startup=0, dilute=False, check_target="mode", near=None,
                               **options).estimate(
             ExactSampler(a, np.random.SeedSequence([828, 20261216])), Budget(max_oracle_calls=calls))
 
@@ -428,7 +472,7 @@ def test_chebae_check_rounds_pull_back_a_run_the_data_pushed_to_an_alias():
     a, calls = 0.9, 1000
 
     def run(**options):
-        return make_estimator("chebae", startup=0, dilute=False, check_target="mode", **options).estimate(
+        return make_estimator("chebae", startup=0, dilute=False, check_target="mode", near=None, **options).estimate(
             ExactSampler(a, np.random.SeedSequence([781, 20261216])), Budget(max_oracle_calls=calls))
 
     sigma = math.sqrt(a * (1 - a))
@@ -444,7 +488,9 @@ def test_chebae_check_rounds_pull_back_a_run_the_data_pushed_to_an_alias():
                                      {"slack": -0.1}, {"slack": 0.5}, {"gap": -1.0}, {"reserve": 1.0},
                                      {"finish": 0.5}, {"startup": -1}, {"fit": "hulls"}, {"fit": 1},
                                      {"check_target": "modes"}, {"check_target": None},
-                                     {"check_target": "mass-past-start"}])
+                                     {"check_target": "mass-past-start"}, {"near": 0.0}, {"near": 1.0},
+                                     {"near_gap": -0.1}, {"near_reach": 0.0}, {"near_reach": 1.5},
+                                     {"near_shape": "stretched"}, {"near_shape": None}])
 def test_chebae_refuses_options_outside_their_range(options):
     with pytest.raises(ValueError):
         make_estimator("chebae", **options)

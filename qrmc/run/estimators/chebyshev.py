@@ -22,6 +22,14 @@ Without them a run that the data pushed to an alias settles there for good, sinc
 later circuit is chosen around it: a dozen equal coin flips at a = 1/2, or a slow drift
 at a = 1e-4 (docs/estimators.md, fourth pass).
 
+Near rounds (tenth pass): where more than `near` (3·10⁻⁵) of the mass lies beyond `near_gap` (a
+quarter) hull widths outside the hull on one side, the round's branch holds the hull stretched by
+`near_reach` (0.3) widths on that side (`near_shape="shift"`: moved, not stretched; studied, not
+kept).  One rare outcome late in a run (the truth by its branch end) can leave the truth a few
+tenths of a hull width outside the hull: too near to be far mass, and beyond the end of every later
+branch fitted to the hull, where the data cannot tell it from its mirror inside, so the run ends
+20-26 σ/N off (ninth pass, docs/estimators.md).
+
 Startup rounds: while the rule's n is at most `startup` (15), the round runs instead the
 n in [n, 3n + 2] with the most expected information per call (`startup_circuit`), since
 the rule alone waits at n = 1 for hundreds of shots where a branch end of n = 3 and 5
@@ -238,7 +246,7 @@ class ChebyshevAE(Estimator):
                  slack: float = 0.0, share: float = 0.03, finish: float = 1.0,
                  startup: int = 15, fit: str = "hull", dilute: bool = True, dilute_floor: float = 0.8,
                  margin: float = 0.0, tries: int = 8, place: str = "centre", check_target: str = "mass",
-                 near: float | None = 1e-4, near_gap: float = 0.25, near_reach: float = 0.3,
+                 near: float | None = 3e-5, near_gap: float = 0.25, near_reach: float = 0.3,
                  near_shape: str = "stretch"):
         if shots < 1 or points < 64 or not 0 < alias_risk < 1 or not 0 < miss_factor <= 1:
             raise ValueError("need shots >= 1, points >= 64, 0 < alias_risk < 1, 0 < miss_factor <= 1")
