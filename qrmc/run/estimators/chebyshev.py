@@ -22,7 +22,7 @@ Without them a run that the data pushed to an alias settles there for good, sinc
 later circuit is chosen around it: a dozen equal coin flips at a = 1/2, or a slow drift
 at a = 1e-4 (docs/estimators.md, fourth pass).
 
-Near rounds (tenth pass): where more than `near` (3·10⁻⁵) of the mass lies beyond `near_gap` (a
+Near rounds (tenth pass): where more than `near` (10⁻⁴) of the mass lies beyond `near_gap` (a
 quarter) hull widths outside the hull on one side, the round's branch holds the hull stretched by
 `near_reach` (0.3) widths on that side (`near_shape="shift"`: moved, not stretched; studied, not
 kept).  One rare outcome late in a run (the truth by its branch end) can leave the truth a few
@@ -246,7 +246,7 @@ class ChebyshevAE(Estimator):
                  slack: float = 0.0, share: float = 0.03, finish: float = 1.0,
                  startup: int = 15, fit: str = "hull", dilute: bool = True, dilute_floor: float = 0.8,
                  margin: float = 0.0, tries: int = 8, place: str = "centre", check_target: str = "mass",
-                 near: float | None = 3e-5, near_gap: float = 0.25, near_reach: float = 0.3,
+                 near: float | None = 1e-4, near_gap: float = 0.25, near_reach: float = 0.3,
                  near_shape: str = "stretch"):
         if shots < 1 or points < 64 or not 0 < alias_risk < 1 or not 0 < miss_factor <= 1:
             raise ValueError("need shots >= 1, points >= 64, 0 < alias_risk < 1, 0 < miss_factor <= 1")
