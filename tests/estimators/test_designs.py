@@ -210,9 +210,10 @@ def _ninth_pass(a, calls, seed):
 
 @pytest.mark.parametrize("rounds, low, high", [(83, True, False), (88, True, True)])
 def test_near_hull_stretches_each_side_whose_tail_holds_the_mass(rounds, low, high):
-    # Seed 469 at a = 1/2, 10⁴ calls, the ninth pass (no near rounds): at round 81 one rare outcome
-    # (n = 427, the truth by its branch end) leaves the truth just below the 99% hull.  Two rounds
-    # later 3.0e-4 of the mass lies more than a quarter hull width below it and 1.4e-5 above.
+    # Seed 469 at a = 1/2, 10⁴ calls, the ninth pass (no near rounds): the 81st circuit (n = 363,
+    # the truth by its branch end) reads the outcome the truth makes unlikely and leaves the truth
+    # just below the 99% hull.  After 83 circuits 3.0e-4 of the mass lies more than a quarter hull
+    # width below it and 1.4e-5 above; after 88, 1.7e-4 on each side.
     records = _ninth_pass(0.5, 10_000, 469).records[:rounds]
     post = GridPosterior.from_records(records)
     lo, hi = post.hpd_t(0.99)
@@ -220,12 +221,12 @@ def test_near_hull_stretches_each_side_whose_tail_holds_the_mass(rounds, low, hi
     theta, w, _ = dense_posterior(records, 2_000_001)   # independent model of the same tails
     t = 2 * theta / math.pi
     below, above = w[t < lo - 0.25 * width].sum(), w[t > hi + 0.25 * width].sum()
-    assert (below > 3.6e-5, above > 3.6e-5) == (low, high)   # away from the default threshold, 3e-5
-    assert (below < 2.4e-5 or low) and (above < 2.4e-5 or high)
-    stretched = near_hull(post, lo, hi, 3e-5, 0.25, 0.3)
+    assert (below > 1.2e-4, above > 1.2e-4) == (low, high)   # away from the default threshold, 1e-4
+    assert (below < 0.8e-4 or low) and (above < 0.8e-4 or high)
+    stretched = near_hull(post, lo, hi, 1e-4, 0.25, 0.3)
     assert stretched == pytest.approx((lo - 0.3 * width if low else lo, hi + 0.3 * width if high else hi), abs=1e-15)
     # "shift" moves the whole hull when one side only holds the tail
-    shifted = near_hull(post, lo, hi, 3e-5, 0.25, 0.3, "shift")
+    shifted = near_hull(post, lo, hi, 1e-4, 0.25, 0.3, "shift")
     assert shifted == (stretched if low and high else pytest.approx((lo - 0.3 * width, hi - 0.3 * width), abs=1e-15))
     assert near_hull(post, lo, hi, 0.5, 0.25, 0.3) == (lo, hi)   # no side holds half the mass
 
