@@ -70,6 +70,10 @@ def main(argv=None):
         parser.error("--a must lie in (0, 1)")
     if args.calls < 1 or args.seed < 0:
         parser.error("--calls must be at least 1 and --seed at least 0")
+    try:
+        from_spec(args.estimator)
+    except (ValueError, KeyError, TypeError) as exc:
+        parser.error(f"--estimator {args.estimator!r}: {exc}")
     out = trace(args.estimator, args.a, args.calls, args.seed)
     for r in out["rounds"]:
         dil = "" if r["dilution"] is None else f" s={r['dilution'][0]:.4f},{r['dilution'][1]}"

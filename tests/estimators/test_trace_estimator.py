@@ -46,7 +46,10 @@ def test_the_trace_of_the_ninth_pass_run_469():
 
 @pytest.mark.parametrize("argv", [["--a", "1", "--calls", "10", "--seed", "0"],
                                   ["--a", "0.5", "--calls", "0", "--seed", "0"],
-                                  ["--a", "0.5", "--calls", "10", "--seed", "-1"]])
+                                  ["--a", "0.5", "--calls", "10", "--seed", "-1"],
+                                  ["--a", "0.5", "--calls", "10", "--seed", "0", "--estimator", "chebae@near=5"],
+                                  ["--a", "0.5", "--calls", "10", "--seed", "0", "--estimator", "nosuch"],
+                                  ["--a", "0.5", "--calls", "10", "--seed", "0", "--estimator", "chebae@bogus=1"]])
 def test_bad_arguments_exit_2(argv, tmp_path):
     with pytest.raises(SystemExit) as stop:
         trace_estimator.main([*argv, "--json", str(tmp_path / "out.json")])
