@@ -36,8 +36,8 @@ def trace(spec: str, a: float, calls: int, seed: int) -> dict:
                                    Budget(max_oracle_calls=calls))
     truth = float(angle_from_amplitude(a))
     rounds, spent = [], 0
+    post = GridPosterior()  # the posterior of the records before round i (from_records adds them the same way)
     for i, record in enumerate(est.records):
-        post = GridPosterior.from_records(est.records[:i])
         lo, hi = post.hpd_t(HULL)
         width = hi - lo
         outside = max(lo - truth, truth - hi, 0.0) / width
@@ -51,6 +51,7 @@ def trace(spec: str, a: float, calls: int, seed: int) -> dict:
             "below_quarter": float(post.cdf_t(lo - 0.25 * width)),
             "above_quarter": float(1.0 - post.cdf_t(hi + 0.25 * width)),
         })
+        post.add(*record)
     sigma = math.sqrt(a * (1 - a))
     return {"estimator": spec, "a": a, "calls": calls, "seed": seed, "value": est.value,
             "interval": [est.ci_low, est.ci_high], "covered": est.ci_low <= a <= est.ci_high,
