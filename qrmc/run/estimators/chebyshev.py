@@ -30,6 +30,11 @@ tenths of a hull width outside the hull: too near to be far mass, and beyond the
 branch fitted to the hull, where the data cannot tell it from its mirror inside, so the run ends
 20-26 σ/N off (ninth pass, docs/estimators.md).
 
+Eleventh pass: a check round's n is one whose branch holds the hull (`check_hold`; the check
+rounds of the ninth pass could put a branch end by the truth inside the hull, and the rare outcome
+there left it in the tail for good), and the hull is the 99.5% one (`alias_risk` 5e-3, was 1e-2),
+so the truth seldom lies by a branch end of the rule's circuit either (docs/estimators.md).
+
 Startup rounds: while the rule's n is at most `startup` (15), the round runs instead the
 n in [n, 3n + 2] with the most expected information per call (`startup_circuit`), since
 the rule alone waits at n = 1 for hundreds of shots where a branch end of n = 3 and 5
@@ -64,7 +69,8 @@ CHECK_POINTS = 512  # far grid points a mass check weighs
 
 
 def check_circuit(post: GridPosterior, t_lo: float, t_hi: float, n_top: float, threshold: float,
-                  gap: float, share: float = 1.0, target: str = "mode") -> int | None:
+                  gap: float, share: float = 1.0, target: str = "mode",
+                  hold: tuple[float, float] | None = None) -> int | None:
     """The n of a check round, or None when at most `threshold` of the mass lies far outside the
     hull and that mass makes at most `share` of the posterior's second moment.
 
@@ -75,7 +81,10 @@ def check_circuit(post: GridPosterior, t_lo: float, t_hi: float, n_top: float, t
     mass-weighted Bhattacharyya coefficient (the factor by which one shot shrinks the odds of
     the far mass against the main mode, in the Chernoff sense) falls fastest per oracle call;
     the far mass is seldom one point, and a test against its highest one leaves the odds of
-    the rest almost as they were (docs/estimators.md, ninth pass)."""
+    the rest almost as they were (docs/estimators.md, ninth pass).  `hold` = (t_lo, t_hi): only n
+    one of whose monotone branches holds that interval (n = 1 always does), so that no branch end
+    of a check round lies inside the main mode, where the truth may sit and one outcome is almost
+    sure (eleventh pass)."""
     mass, t_alt, far_share, t_main = post.far_mode(t_lo, t_hi, gap)
     if mass <= threshold and far_share <= share:
         return None
@@ -84,6 +93,8 @@ def check_circuit(post: GridPosterior, t_lo: float, t_hi: float, n_top: float, t
         ns = np.arange(1, top + 1, 2, dtype=float)
     else:
         ns = np.unique(np.floor(np.geomspace(1, top, CHECK_CANDIDATES) / 2) * 2 + 1)
+    if hold is not None:
+        ns = ns[(np.minimum(np.floor(ns * hold[0]), ns - 1) == np.minimum(np.floor(ns * hold[1]), ns - 1))]
     pm = prob_one((ns - 1) / 2, t_main)
     if target == "mass":
         index = post.far_points(t_lo, t_hi, gap)
@@ -237,17 +248,18 @@ class ChebyshevAE(Estimator):
 
     name = "chebae"
     # 2: check rounds (fourth pass), 3: startup rounds (fifth), 4: diluted circuits (eighth),
-    # 5: check rounds against all the far mass (ninth), 6: near rounds (tenth)
-    design = 6
+    # 5: check rounds against all the far mass (ninth), 6: near rounds (tenth),
+    # 7: check rounds whose branch holds the hull, the 99.5% hull (eleventh)
+    design = 7
 
-    def __init__(self, shots: int = 1, alias_risk: float = 1e-2, points: int = 1024,
+    def __init__(self, shots: int = 1, alias_risk: float = 5e-3, points: int = 1024,
                  miss_factor: float = 0.5, jitter: float = 0.0, risk_floor: float | None = None,
                  reserve: float = 0.0, check: float | None = 1e-4, gap: float = 0.5,
                  slack: float = 0.0, share: float = 0.03, finish: float = 1.0,
                  startup: int = 15, fit: str = "hull", dilute: bool = True, dilute_floor: float = 0.8,
                  margin: float = 0.0, tries: int = 8, place: str = "centre", check_target: str = "mass",
                  near: float | None = 1e-4, near_gap: float = 0.25, near_reach: float = 0.3,
-                 near_shape: str = "stretch"):
+                 near_shape: str = "stretch", check_hold: bool = True):
         if shots < 1 or points < 64 or not 0 < alias_risk < 1 or not 0 < miss_factor <= 1:
             raise ValueError("need shots >= 1, points >= 64, 0 < alias_risk < 1, 0 < miss_factor <= 1")
         if not 0 <= jitter < 1:
@@ -290,6 +302,9 @@ class ChebyshevAE(Estimator):
                              "'stretch' or 'shift'")
         self.near, self.near_gap = (None if near is None else float(near)), float(near_gap)
         self.near_reach, self.near_shape = float(near_reach), near_shape
+        if not isinstance(check_hold, bool):
+            raise ValueError("check_hold must be a bool")
+        self.check_hold = check_hold
 
     def estimate(self, sampler: Sampler, budget: Budget) -> Estimate:
         log = CircuitLog(sampler, budget)
@@ -333,7 +348,7 @@ class ChebyshevAE(Estimator):
             if target == "mass-past-startup":  # studied, not kept (ninth pass)
                 target = "mass" if n > self.startup else "mode"
             checked = None if self.check is None else check_circuit(
-                post, lo, hi, n, self.check, self.gap, self.share, target)
+                post, lo, hi, n, self.check, self.gap, self.share, target, (lo, hi) if self.check_hold else None)
             if checked is not None:
                 n = checked
             else:
