@@ -5,7 +5,8 @@
 The run is the sweep's (benchmarks/estimators_vs_qiskit.py: `ExactSampler(a, SeedSequence([seed,
 20261216]))`).  Before each round it prints the circuit then run (n = 2k + 1, shots, ones, the
 dilution if any) and, from the posterior of the records so far (`GridPosterior.from_records`):
-the 99% hull in t = 2θ/π (chebae's, at its default alias_risk), how far the truth lies outside it in
+the 1 − alias_risk hull in t = 2θ/π (chebae's: 99.5% by default; 99% for estimators without
+one), how far the truth lies outside it in
 hull widths, the truth's log density below the posterior's peak, the mass more than half a hull
 width outside the hull (what triggers a check round) and the mass beyond a quarter width below
 and above it (what triggers a near round).  Last, the run's error in σ/N.
@@ -28,17 +29,19 @@ from qrmc.run.estimators import Budget, ExactSampler  # noqa: E402
 from qrmc.run.estimators.angles import angle_from_amplitude  # noqa: E402
 from qrmc.run.estimators.posterior import GridPosterior  # noqa: E402
 
-HULL = 0.99  # chebae's 1 − alias_risk
+HULL = 0.99  # the hull of an estimator without an alias_risk
 
 
 def trace(spec: str, a: float, calls: int, seed: int) -> dict:
-    est = from_spec(spec).estimate(ExactSampler(a, np.random.SeedSequence([seed, 20261216])),
+    estimator = from_spec(spec)
+    level = 1 - estimator.alias_risk if getattr(estimator, "alias_risk", None) else HULL
+    est = estimator.estimate(ExactSampler(a, np.random.SeedSequence([seed, 20261216])),
                                    Budget(max_oracle_calls=calls))
     truth = float(angle_from_amplitude(a))
     rounds, spent = [], 0
     post = GridPosterior()  # the posterior of the records before round i (from_records adds them the same way)
     for i, record in enumerate(est.records):
-        lo, hi = post.hpd_t(HULL)
+        lo, hi = post.hpd_t(level)
         width = hi - lo
         outside = max(lo - truth, truth - hi, 0.0) / width
         k, shots, ones, *dilution = record
@@ -53,7 +56,7 @@ def trace(spec: str, a: float, calls: int, seed: int) -> dict:
         })
         post.add(*record)
     sigma = math.sqrt(a * (1 - a))
-    return {"estimator": spec, "a": a, "calls": calls, "seed": seed, "value": est.value,
+    return {"estimator": spec, "a": a, "calls": calls, "seed": seed, "hull_level": level, "value": est.value,
             "interval": [est.ci_low, est.ci_high], "covered": est.ci_low <= a <= est.ci_high,
             "error_sigma_per_n": abs(est.value - a) * est.oracle_calls / sigma, "notes": list(est.notes),
             "rounds": rounds}

@@ -161,25 +161,25 @@ def test_key_value_numbers_survive_exactly(x):
 
 
 def test_results_of_another_design_are_recomputed_not_mixed(src, tmp_path):
-    # chebae's design changed in the fourth, fifth, eighth, ninth and tenth passes and mlae's in the sixth: a run folder
+    # chebae's design changed in the fourth, fifth, eighth, ninth, tenth and eleventh passes and mlae's in the sixth: a run folder
     # resumed after an upgrade must not mix its old results with the new design's.
     out = tmp_path / "r"
     opts = RunSettings(epsilon=None, max_oracle_calls=300)
     run_folder(src, opts, str(out))
     lines = (out / "results.jsonl").read_text().splitlines()
     recs = [json.loads(line) for line in lines]
-    assert {r["estimator_design"] for r in recs} == {6}
+    assert {r["estimator_design"] for r in recs} == {7}
     old, older, odd = dict(recs[0]), dict(recs[1]), dict(recs[2])
-    old["estimator_design"] = 5  # the ninth pass' chebae
+    old["estimator_design"] = 6  # the tenth pass' chebae
     del older["estimator_design"]  # written before the field existed: design 1
-    odd["estimator_design"] = 6.0  # not a whole number as qrmc writes it
+    odd["estimator_design"] = 7.0  # not a whole number as qrmc writes it
     lines[0], lines[1], lines[2] = json.dumps(old), json.dumps(older), json.dumps(odd)
     (out / "results.jsonl").write_text("\n".join(lines) + "\n")
     res = run_folder(src, opts, str(out))
     why = "made by another design of chebae (an earlier qrmc)"
     assert res.recomputed == {old["file"]: why, older["file"]: why, odd["file"]: why}
     again = [json.loads(line) for line in (out / "results.jsonl").read_text().splitlines()]
-    assert {r["estimator_design"] for r in again} == {6} and len(again) == len(recs)
+    assert {r["estimator_design"] for r in again} == {7} and len(again) == len(recs)
 
 
 def test_an_estimator_of_design_1_resumes_results_written_before_the_field(src, tmp_path):

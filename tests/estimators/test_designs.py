@@ -15,6 +15,11 @@ from qrmc.run.estimators.chebyshev import check_circuit, largest_holding_n, near
 from qrmc.run.estimators.posterior import GridPosterior
 from support.dense_posterior import dense_posterior
 
+# Earlier chebae designs, reached through options: the tenth pass (design 6: the 99% hull, check
+# rounds at any n) and the ninth (design 5: without near rounds too).
+TENTH = {"alias_risk": 1e-2, "check_hold": False}
+NINTH = {"near": None, **TENTH}
+
 pytestmark = pytest.mark.filterwarnings("error")
 
 
@@ -172,7 +177,7 @@ def test_a_mass_check_weighs_all_the_far_mass_not_its_highest_point():
     # 7e-3 of the mass lies right of the hull t ∈ [0.470, 0.545], spread over hundreds of points.
     # Allowed n up to 201, the check against its highest point (t = 0.603) takes n = 53, which
     # separates that one point and leaves the odds of the rest almost as they were.
-    est = make_estimator("chebae", check_target="mode", near=None).estimate(
+    est = make_estimator("chebae", check_target="mode", **NINTH).estimate(
         ExactSampler(0.5, np.random.SeedSequence([621, 20261216])), Budget(max_oracle_calls=1000))
     post = GridPosterior.from_records(est.records[:39])
     lo, hi = post.hpd_t(0.99)
@@ -197,14 +202,14 @@ def test_chebae_mass_checks_end_the_eighth_pass_longest_runs_within_20(seed):
         return make_estimator("chebae", **options).estimate(
             ExactSampler(a, np.random.SeedSequence([seed, 20261216])), Budget(max_oracle_calls=calls))
 
-    bad = run(check_target="mode", near=None)
+    bad = run(check_target="mode", **NINTH)
     assert abs(bad.value - a) * calls / sigma > 30
-    good = run(near=None)
+    good = run(**NINTH)
     assert good.ci_low <= a <= good.ci_high and abs(good.value - a) * calls / sigma <= 20
 
 
 def _ninth_pass(a, calls, seed):
-    return make_estimator("chebae", near=None).estimate(
+    return make_estimator("chebae", **NINTH).estimate(
         ExactSampler(a, np.random.SeedSequence([seed, 20261216])), Budget(max_oracle_calls=calls))
 
 
@@ -242,8 +247,47 @@ def test_near_rounds_end_the_ninth_pass_longest_runs_within_20(a, calls, seed, b
     bad = _ninth_pass(a, calls, seed)
     assert abs(bad.value - a) * calls / sigma == pytest.approx(before, abs=0.05)
     assert not bad.ci_low <= a <= bad.ci_high
-    good = make_estimator("chebae").estimate(
+    good = make_estimator("chebae", **TENTH).estimate(
         ExactSampler(a, np.random.SeedSequence([seed, 20261216])), Budget(max_oracle_calls=calls))
+    assert good.ci_low <= a <= good.ci_high and abs(good.value - a) * calls / sigma <= 20
+
+
+def test_a_held_check_round_keeps_every_branch_end_out_of_the_hull():
+    # Seed 936 at a = 1/2, 10³ calls, the tenth pass: after 76 circuits the check round against
+    # the far mass takes n = 19, whose branch end 10/19 lies inside the hull; held, it takes the
+    # n <= 19 with one branch over the whole hull that tells the far mass apart best per call.
+    records = make_estimator("chebae", **TENTH).estimate(
+        ExactSampler(0.5, np.random.SeedSequence([936, 20261216])), Budget(max_oracle_calls=1000)).records[:76]
+    post = GridPosterior.from_records(records)
+    lo, hi = post.hpd_t(0.99)
+    free = check_circuit(post, lo, hi, 19, 1e-4, 0.5, 0.03, target="mass")
+    held = check_circuit(post, lo, hi, 19, 1e-4, 0.5, 0.03, target="mass", hold=(lo, hi))
+    assert free == 19 and math.floor(19 * lo) != math.floor(19 * hi)
+    holding = [m for m in range(1, 20, 2) if math.floor(m * lo) == math.floor(m * hi)]
+    scores = {m: _mass_score(post, lo, hi, m) for m in holding}
+    assert held in holding and scores[held] >= 0.99 * max(scores.values())
+    assert 1 in holding and held != 1   # n = 1 holds any hull; a larger one tells more here
+
+
+@pytest.mark.parametrize("seed, options, before, covered", [
+    (936, TENTH, 79.1, False), (580, TENTH, 54.8, True), (847, TENTH, 32.3, False),
+    # the 99.5% hull without held checks: a check round at n = 3 by the truth (a = 0.7)
+    (705, {"check_hold": False}, 28.75, False)])
+def test_design_7_ends_the_tenth_pass_longest_runs_within_20(seed, options, before, covered):
+    # a = 1/2, 10³ calls: the tenth pass' three runs beyond 20 σ/N (the sweep in docs/estimators.md);
+    # each part of design 7 alone leaves one of these seeds long (seed 705 above, 847 with held
+    # checks at the 99% hull).  The tail itself is measured over 18,000 runs.
+    a = 0.7 if seed == 705 else 0.5
+    sigma, calls = math.sqrt(a * (1 - a)), 1000
+
+    def run(**opts):
+        return make_estimator("chebae", **opts).estimate(
+            ExactSampler(a, np.random.SeedSequence([seed, 20261216])), Budget(max_oracle_calls=calls))
+
+    bad = run(**options)
+    assert abs(bad.value - a) * calls / sigma == pytest.approx(before, abs=0.05)
+    assert (bad.ci_low <= a <= bad.ci_high) == covered
+    good = run()
     assert good.ci_low <= a <= good.ci_high and abs(good.value - a) * calls / sigma <= 20
 
 
@@ -255,12 +299,12 @@ def test_mass_past_startup_tests_the_highest_point_while_n_is_small(monkeypatch,
 
     asked, real = [], chebyshev.check_circuit
 
-    def spy(post, lo, hi, n_top, threshold, gap, share, target):
+    def spy(post, lo, hi, n_top, threshold, gap, share, target, hold=None):
         asked.append((n_top, target))
-        return real(post, lo, hi, n_top, threshold, gap, share, target)
+        return real(post, lo, hi, n_top, threshold, gap, share, target, hold)
 
-    def by_hand(post, lo, hi, n_top, threshold, gap, share, target):
-        return real(post, lo, hi, n_top, threshold, gap, share, "mass" if n_top > 15 else "mode")
+    def by_hand(post, lo, hi, n_top, threshold, gap, share, target, hold=None):
+        return real(post, lo, hi, n_top, threshold, gap, share, "mass" if n_top > 15 else "mode", hold)
 
     def run(patch, **options):
         monkeypatch.setattr(chebyshev, "check_circuit", patch)
@@ -453,7 +497,7 @@ def test_chebae_checks_a_far_mode_by_its_share_of_the_second_moment_not_only_its
     a, calls = 0.01, 10_000
 
     def run(**options):
-        return make_estimator("chebae", slack=0.1, startup=0, dilute=False, check_target="mode", near=None,
+        return make_estimator("chebae", slack=0.1, startup=0, dilute=False, check_target="mode", **NINTH,
                               **options).estimate(
             ExactSampler(a, np.random.SeedSequence([828, 20261216])), Budget(max_oracle_calls=calls))
 
@@ -473,7 +517,7 @@ def test_chebae_check_rounds_pull_back_a_run_the_data_pushed_to_an_alias():
     a, calls = 0.9, 1000
 
     def run(**options):
-        return make_estimator("chebae", startup=0, dilute=False, check_target="mode", near=None, **options).estimate(
+        return make_estimator("chebae", startup=0, dilute=False, check_target="mode", **NINTH, **options).estimate(
             ExactSampler(a, np.random.SeedSequence([781, 20261216])), Budget(max_oracle_calls=calls))
 
     sigma = math.sqrt(a * (1 - a))
@@ -491,7 +535,8 @@ def test_chebae_check_rounds_pull_back_a_run_the_data_pushed_to_an_alias():
                                      {"check_target": "modes"}, {"check_target": None},
                                      {"check_target": "mass-past-start"}, {"near": 0.0}, {"near": 1.0},
                                      {"near_gap": -0.1}, {"near_reach": 0.0}, {"near_reach": 1.5},
-                                     {"near_shape": "stretched"}, {"near_shape": None}])
+                                     {"near_shape": "stretched"}, {"near_shape": None}, {"check_hold": 1},
+                                     {"check_hold": "false"}])
 def test_chebae_refuses_options_outside_their_range(options):
     with pytest.raises(ValueError):
         make_estimator("chebae", **options)

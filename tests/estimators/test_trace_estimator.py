@@ -21,10 +21,10 @@ spec.loader.exec_module(trace_estimator)
 
 
 def test_the_trace_of_the_ninth_pass_run_469():
-    # The docs' account of seed 469 (a = 1/2, 10⁴ calls, near=None): the 81st circuit (round 80,
+    # The docs' account of seed 469 (a = 1/2, 10⁴ calls, the ninth pass' design): the 81st circuit (round 80,
     # n = 363) reads the outcome the truth makes unlikely; the truth then lies outside the hull.
-    out = trace_estimator.trace("chebae@near=null", 0.5, 10_000, 469)
-    est = make_estimator("chebae", near=None).estimate(ExactSampler(0.5, np.random.SeedSequence([469, 20261216])),
+    out = trace_estimator.trace("chebae@near=null,alias_risk=0.01,check_hold=false", 0.5, 10_000, 469)
+    est = make_estimator("chebae", near=None, alias_risk=0.01, check_hold=False).estimate(ExactSampler(0.5, np.random.SeedSequence([469, 20261216])),
                                                        Budget(max_oracle_calls=10_000))
     assert [(r["n"], r["shots"], r["ones"]) for r in out["rounds"]] == [(2 * k + 1, m, h) for k, m, h, *_ in est.records]
     assert out["rounds"][-1]["calls"] == est.oracle_calls

@@ -23,7 +23,7 @@ from .posterior import GridPosterior, posterior_estimate
 __all__ = ["BayesianAE", "MAX_ROUNDS"]
 
 MAX_ROUNDS = 1_000_000
-CHECK_HULL = 0.99  # the hull check rounds look outside of: chebae's 1 − alias_risk
+CHECK_HULL = 0.99  # the hull check rounds look outside of (chebae's 1 − alias_risk up to its tenth pass)
 
 
 class BayesianAE(Estimator):
