@@ -291,6 +291,23 @@ def test_design_7_ends_the_tenth_pass_longest_runs_within_20(seed, options, befo
     assert good.ci_low <= a <= good.ci_high and abs(good.value - a) * calls / sigma <= 20
 
 
+def test_design_7_ends_the_tenth_pass_confidently_wrong_epsilon_run_covered():
+    # The tenth pass' epsilon grid: a = 1/2, epsilon 0.001, seed 847 stopped after 5,467 calls
+    # 119 σ/N off (at its own calls) with an interval that excludes the truth and no note.
+    a, budget = 0.5, Budget(epsilon=0.001)
+
+    def run(**opts):
+        return make_estimator("chebae", **opts).estimate(ExactSampler(a, np.random.SeedSequence([847, 20261216])),
+                                                          budget)
+
+    bad = run(**TENTH)
+    assert abs(bad.value - a) * bad.oracle_calls / 0.5 == pytest.approx(119.0, abs=0.05)
+    assert not bad.ci_low <= a <= bad.ci_high and not bad.notes
+    good = run()
+    assert good.ci_low <= a <= good.ci_high and abs(good.value - a) * good.oracle_calls / 0.5 <= 20
+    assert good.ci_high - good.ci_low <= 2 * 0.001
+
+
 @pytest.mark.parametrize("a,calls", [(0.01, 100), (0.5, 1000)])
 def test_mass_past_startup_tests_the_highest_point_while_n_is_small(monkeypatch, a, calls):
     # Every check round of the variant asks for the mass target exactly when the round's n is
