@@ -36,7 +36,7 @@ def trace(spec: str, a: float, calls: int, seed: int) -> dict:
     estimator = from_spec(spec)
     level = 1 - estimator.alias_risk if getattr(estimator, "alias_risk", None) else HULL
     est = estimator.estimate(ExactSampler(a, np.random.SeedSequence([seed, 20261216])),
-                                   Budget(max_oracle_calls=calls))
+                             Budget(max_oracle_calls=calls))
     truth = float(angle_from_amplitude(a))
     rounds, spent = [], 0
     post = GridPosterior()  # the posterior of the records before round i (from_records adds them the same way)

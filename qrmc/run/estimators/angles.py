@@ -13,7 +13,8 @@ import math
 import numpy as np
 
 __all__ = ["amplitude_from_angle", "angle_from_amplitude", "circuit_probability", "diluted_angle", "dilution_efficiency",
-           "folded_phase", "information", "prob_one", "branch_of", "largest_fitting_n", "invert_on_branch", "HALF_PI"]
+           "folded_phase", "information", "prob_one", "branch_of", "branch_holds", "largest_fitting_n", "invert_on_branch",
+           "HALF_PI"]
 
 HALF_PI = np.pi / 2
 
@@ -80,6 +81,12 @@ def branch_of(n: int, t_lo: float, t_hi: float) -> int | None:
     return b if n * t_hi <= b + 1 else None
 
 
+def branch_holds(ns, t_lo: float, t_hi: float, slack: float = 0.0):
+    """Elementwise over the odd ns: whether n·[t_lo, t_hi] lies inside [b − slack, b + 1 + slack] for
+    an integer b, b the highest branch whose lower end is within slack of n·t_lo."""
+    return ns * t_hi <= np.floor(ns * t_lo + slack) + 1 + slack
+
+
 def largest_fitting_n(t_lo: float, t_hi: float, n_cap: float, slack: float = 0.0, n_floor: int = 3) -> int | None:
     """Largest odd n in [n_floor, n_cap] with n·[t_lo, t_hi] inside [b − slack, b + 1 + slack]
     for an integer b, or None.  Scanned top-down in vectorised chunks."""
@@ -88,8 +95,7 @@ def largest_fitting_n(t_lo: float, t_hi: float, n_cap: float, slack: float = 0.0
     n_top = n_max if n_max % 2 == 1 else n_max - 1
     while n_top >= n_floor:
         ns = np.arange(n_top, max(n_floor, n_top - 16384) - 1, -2, dtype=float)
-        b = np.floor(ns * t_lo + slack)  # the highest branch whose lower end is within slack
-        fits = ns * t_hi <= b + 1 + slack
+        fits = branch_holds(ns, t_lo, t_hi, slack)
         if fits.any():
             return int(ns[np.argmax(fits)])
         n_top = int(ns[-1]) - 2

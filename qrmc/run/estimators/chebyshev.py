@@ -31,8 +31,8 @@ branch fitted to the hull, where the data cannot tell it from its mirror inside,
 20-26 σ/N off (ninth pass, docs/estimators.md).
 
 Eleventh pass: a check round's n is one whose branch holds the hull (`check_hold`; the check
-rounds of the ninth pass could put a branch end by the truth inside the hull, and the rare outcome
-there left it in the tail for good), and the hull is the 99.5% one (`alias_risk` 5e-3, was 1e-2),
+rounds of the ninth pass could put a branch end inside the hull, where one outcome is almost sure
+for part of the main mode), and the hull is the 99.5% one (`alias_risk` 5e-3, was 1e-2),
 so the truth seldom lies by a branch end of the rule's circuit either (docs/estimators.md).
 
 Startup rounds: while the rule's n is at most `startup` (15), the round runs instead the
@@ -55,7 +55,7 @@ import math
 import numpy as np
 from scipy.special import rel_entr
 
-from .angles import HALF_PI, amplitude_from_angle, dilution_efficiency, largest_fitting_n, prob_one
+from .angles import HALF_PI, amplitude_from_angle, branch_holds, dilution_efficiency, largest_fitting_n, prob_one
 from .base import Budget, CircuitLog, Estimate, Estimator, Sampler
 from .posterior import SMALL_BUDGET, GridPosterior, posterior_estimate, small_budget_level, small_budget_note
 
@@ -94,7 +94,7 @@ def check_circuit(post: GridPosterior, t_lo: float, t_hi: float, n_top: float, t
     else:
         ns = np.unique(np.floor(np.geomspace(1, top, CHECK_CANDIDATES) / 2) * 2 + 1)
     if hold is not None:
-        ns = ns[(np.minimum(np.floor(ns * hold[0]), ns - 1) == np.minimum(np.floor(ns * hold[1]), ns - 1))]
+        ns = ns[branch_holds(ns, *hold)]  # the rule's own test (largest_fitting_n), without slack
     pm = prob_one((ns - 1) / 2, t_main)
     if target == "mass":
         index = post.far_points(t_lo, t_hi, gap)
